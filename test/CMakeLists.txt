@@ -1,0 +1,54 @@
+# Tests use no framework: test/support/check.hpp and CTest. Each test/<dir>/test_*.cpp is one
+# executable registered with the label of its directory (unit, replay, sim, fault).
+add_library(naowalk_check INTERFACE)
+target_include_directories(naowalk_check INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+# naowalk_test_dir(<dir> <label> <libraries...>)
+function(naowalk_test_dir dir label)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE naowalk_check naowalk_support ${ARGN})
+    naowalk_warnings(${name})
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 600
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  endforeach()
+endfunction()
+
+naowalk_test_dir(unit unit naowalk::naowalk)
+if(TARGET naowalk::module)
+  naowalk_test_dir(module unit naowalk::module)
+  naowalk_test_dir(replay replay naowalk::module)
+endif()
+if(TARGET naowalk_sim)
+  naowalk_test_dir(sim sim naowalk_sim)
+endif()
+
+# The README's usage example, extracted from README.md at configure time, so it cannot drift.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+file(READ ${PROJECT_SOURCE_DIR}/README.md readme)
+string(REGEX MATCH "<!-- example:begin -->[^`]*```cpp\n(.*)```[^`]*<!-- example:end -->" _ "${readme}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "README.md has no ```cpp block between <!-- example:begin --> and <!-- example:end -->")
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp "${CMAKE_MATCH_1}")
+add_executable(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
+target_link_libraries(readme_example PRIVATE naowalk::naowalk)
+naowalk_warnings(readme_example)
+add_test(NAME readme_example COMMAND readme_example)
+set_tests_properties(readme_example PROPERTIES LABELS unit)
+
+# A consumer project built against an install tree: proves find_package(naowalk CONFIG) works.
+set(install_prefix ${CMAKE_CURRENT_BINARY_DIR}/install-tree)
+add_test(NAME install_tree
+  COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${install_prefix})
+set_tests_properties(install_tree PROPERTIES LABELS unit FIXTURES_SETUP installed)
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
+    ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/consumer-build
+    --build-generator ${CMAKE_GENERATOR}
+    --build-options -DCMAKE_PREFIX_PATH=${install_prefix} -DCMAKE_BUILD_TYPE=Release
+    --test-command consumer)
+set_tests_properties(install_consumer PROPERTIES LABELS unit FIXTURES_REQUIRED installed)
