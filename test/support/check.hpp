@@ -102,8 +102,8 @@ inline int runAll(int argc = 0, char** argv = nullptr) {
 
 #define NAOWALK_CHECK_OP(a, op, b)                                                          \
   do {                                                                                      \
-    const auto& naowalk_a_ = (a);                                                           \
-    const auto& naowalk_b_ = (b);                                                           \
+    const auto naowalk_a_ = (a); /* copies: (a) may reference a temporary */                 \
+    const auto naowalk_b_ = (b);                                                            \
     if (!(naowalk_a_ op naowalk_b_))                                                        \
       ::naowalk::test::fail(__FILE__, __LINE__,                                             \
                             "CHECK(" #a " " #op " " #b ") with " #a " = " +                 \
