@@ -1,0 +1,224 @@
+// naowalk — footstep planner: walk request → fixed-capacity queue of timed footsteps.
+//
+// The planner turns the behaviour layer's request (stand, walk on the spot, or a velocity (vx, vy, vθ))
+// into a queue of `Step`s on the engine clock. Every step is one phase of the gait: which foot carries
+// the robot, where both feet are when it begins, where the swing foot lands and when. The ZMP
+// reference (zmp_reference.hpp), the swing-foot trajectory (swing_foot_trajectory.hpp) and the
+// step-timing controller (paper §4.2, NOTES.md §3, via `stretchCurrentStep`) all read this queue.
+//
+// Gait (paper §5): steps of `step_duration` (0.25 s), the first `double_support_share` (5 %) of each
+// step with both feet on the ground, feet `foot_separation` (0.10 m) apart when walking on the spot.
+//
+// Geometry, all per step and relative to the support foot (NOTES.md §5 "Nao step box"):
+//   x ∈ [−max_step_backward, max_step_forward], |y| ∈ [min_separation, max_separation], |θ| ≤ max_step_turn.
+//   * Walk on the spot (= velocity 0): the swing foot lands parallel to the support foot at foot_separation,
+//     i.e. where it lifted once the feet are at the nominal stance.
+//   * Forward: the swing foot lands vx·T ahead of the support foot, so the robot centre advances vx·T per step.
+//   * Lateral: only the leg on the side of motion opens, to foot_separation + 2·|vy|·T; the next step (other
+//     leg) closes back to foot_separation. Two steps move the robot by 2·vy·T: average velocity vy.
+//   * Turning: only the foot on the side of rotation turns (toe out) by 2·|vθ|·T about the point midway
+//     between the feet; the next step brings the other foot parallel to it. Average yaw rate vθ.
+//   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
+//     (foot_toe ahead, foot_heel behind the foot frame, ±foot_half_width sideways). A swing target is
+//     accepted only if (a) the whole swing-foot rectangle lies beyond the support foot's inner edge line
+//     plus foot_clearance, in the support-foot frame, and (b) the support-foot rectangle lies beyond the
+//     target foot's inner edge line plus foot_clearance, in the target-foot frame. (b) is (a) for the
+//     *next* step, whose swing foot is today's support foot, so every step starts and ends legal and
+//     the straight swing path (x, y, yaw interpolated in the support frame) stays on its own side.
+//     The planner first widens the step (up to max_separation); if that is not enough it reduces the
+//     turn (bisection, bounded). Hence the effective minimum separation of parallel feet is
+//     max(min_separation, 2·foot_half_width + foot_clearance) = 0.095 m with the defaults.
+//
+// Start, stop and request changes:
+//   * Standing is an open-ended Support::Double step (t_end = +∞). A walking request while standing ends
+//     it `start_delay` after the first update() that sees the request; then stepping starts.
+//     First swing foot: left if vy > 0, right if vy < 0; with vy == 0: right if vθ < 0, else left
+//     (walk on the spot: left). Hence a lateral or turning start opens the leg on the side of motion.
+//   * Stand while walking: the current step finishes, then at most one closing step puts the feet parallel
+//     at foot_separation (skipped when they already are), then an open-ended Double step whose first
+//     `stand_transfer` seconds the ZMP reference uses to move the ZMP to the midpoint.
+//   * Stand while the start delay is running: the Double step becomes open-ended again (no step taken).
+//   * A request change takes effect at the next update(): every step that has not started
+//     (t_begin > t_now) is discarded and re-planned; started steps are never changed (except by
+//     stretchCurrentStep). An unchanged request (the engine may repeat it every cycle) costs nothing.
+//
+// Parameters (FootstepPlanner::Parameters; the constructor throws std::invalid_argument naming the field):
+// | name                 | unit | default | meaning                                                           |
+// |----------------------|------|---------|-------------------------------------------------------------------|
+// | step_duration        | s    | 0.25    | nominal duration T of one step, (0, 10]                            |
+// | double_support_share | 1    | 0.05    | fraction of each step with both feet down at its start, [0, 1)    |
+// | foot_separation      | m    | 0.10    | nominal distance between foot centres (standing, on the spot)      |
+// | min_separation       | m    | 0.088   | minimum lateral distance swing↔support foot, support frame, > 0   |
+// | max_separation       | m    | 0.16    | maximum lateral distance swing↔support foot, support frame        |
+// | max_step_forward     | m    | 0.08    | max swing-foot x ahead of the support foot per step, ≥ 0          |
+// | max_step_backward    | m    | 0.04    | max swing-foot x behind the support foot per step, ≥ 0            |
+// | max_step_turn        | rad  | 0.5     | max |yaw| of the swing foot relative to the support foot, [0, 1]  |
+// | start_delay          | s    | 0.25    | standing → first step: double support kept after the request, ≥ 0 |
+// | stand_transfer       | s    | 0.0125  | ZMP transfer to the midpoint at the start of a final stand, ≥ 0   |
+// | foot_toe             | m    | 0.10    | foot rectangle: extent ahead of the foot frame, > 0               |
+// | foot_heel            | m    | 0.05    | foot rectangle: extent behind the foot frame, > 0                 |
+// | foot_half_width      | m    | 0.045   | foot rectangle: half width, > 0                                   |
+// | foot_clearance       | m    | 0.005   | minimum gap kept between the feet (lane rule above), ≥ 0          |
+// Also: min_separation < max_separation, min_separation ≤ foot_separation ≤ max_separation and
+// foot_separation ≥ 2·foot_half_width + foot_clearance (otherwise standing feet would overlap).
+#pragma once
+
+#include "naowalk/types.hpp"
+
+#include <array>
+#include <cstddef>
+
+namespace naowalk {
+
+/// One phase of the gait on the engine clock. For Support::Left/Right that foot carries the robot; the other
+/// foot stays on the ground for the first `double_support` seconds (the double-support share, paper 5 % of
+/// the step) and then swings from its start pose to `swing_target`, touching down at t_end.
+/// Support::Double: standing (start/stop), both feet on the ground, t_end may be +infinity (open-ended);
+/// `double_support` is then the time the ZMP reference takes to move into the midpoint of the feet.
+struct Step {
+  Support support = Support::Double;
+  Pose2 left, right;          ///< both feet at t_begin, odometry frame (foot frame = ankle projection on the ground)
+  Pose2 swing_target;         ///< swing foot pose at t_end (Double: equal to `right`, unused)
+  double t_begin = 0.0;       ///< s, engine clock
+  double t_end = 0.0;         ///< s; t_end − t_begin = nominal duration + stretch (Double: may be +∞)
+  double double_support = 0.0;  ///< s of double support at the start of the step
+  double stretch = 0.0;         ///< s added to this step by the step-timing controller
+
+  /// The foot carrying the robot. Double: the left foot (so "support frame" is always defined).
+  Pose2 supportFoot() const;
+  /// The swing foot at t_begin. Double: the right foot (which does not move).
+  Pose2 swingStart() const;
+  /// The side of the swing foot. Double: Side::Right (consistent with supportFoot()/swingStart()).
+  Side swingSide() const;
+  /// t_end − t_begin (+∞ for an open-ended Double step).
+  double duration() const;
+  /// duration() − stretch: what the planner scheduled.
+  double nominalDuration() const;
+  /// t_begin + double_support: lift-off time of the swing foot.
+  double swingBegin() const;
+  /// nominalDuration() − double_support (≥ 0): the nominal swing time SwingFootTrajectory expects.
+  double nominalSwingDuration() const;
+  /// Feet poses at t_end (support foot unchanged, swing foot at swing_target; Double: unchanged).
+  Pose2 leftAtEnd() const;
+  Pose2 rightAtEnd() const;
+};
+
+/// Fixed-capacity queue of steps (no allocation). Element 0 may be the step BEFORE the current one: the
+/// planner keeps one finished step so the ZMP transfer of the current step knows where it comes from.
+/// Steps are contiguous in time (step i+1 begins at step i's t_end) when built by FootstepPlanner.
+/// The mutating members are public so that tests and tools can build plans by hand.
+class StepPlan {
+ public:
+  static constexpr std::size_t kCapacity = 32;
+
+  std::size_t size() const noexcept { return size_; }
+  bool empty() const noexcept { return size_ == 0; }
+  bool full() const noexcept { return size_ == kCapacity; }
+  /// Step i; an index ≥ size() returns the last stored step (a default Step if empty), never UB.
+  const Step& operator[](std::size_t i) const noexcept;
+  const Step& front() const noexcept { return (*this)[0]; }
+  const Step& back() const noexcept { return (*this)[size_ == 0 ? 0 : size_ - 1]; }
+  /// Index of the step with t_begin <= t < t_end: the first step whose t_end is > t; the last one if t is
+  /// beyond the plan; 0 if t is before the plan, the plan is empty, or t is NaN.
+  std::size_t indexAt(double t) const noexcept;
+  /// t_end of the last step (−∞ if empty).
+  double endTime() const noexcept;
+
+  void clear() noexcept { size_ = 0; }
+  /// Append a step; false (and nothing changes) when full.
+  bool push(const Step& s) noexcept;
+  /// Remove the first n steps (all if n ≥ size()).
+  void dropFront(std::size_t n) noexcept;
+  /// Keep only the first n steps.
+  void truncate(std::size_t n) noexcept;
+  /// Mutable step i (clamped like operator[]).
+  Step& at(std::size_t i) noexcept;
+
+ private:
+  std::array<Step, kCapacity> steps_{};
+  std::size_t size_ = 0;
+};
+
+/// Walk request → footstep queue. See the file comment for the gait, geometry and parameter table.
+class FootstepPlanner {
+ public:
+  struct Parameters {
+    double step_duration = 0.25;
+    double double_support_share = 0.05;
+    double foot_separation = 0.10;
+    double min_separation = 0.088;
+    double max_separation = 0.16;
+    double max_step_forward = 0.08;
+    double max_step_backward = 0.04;
+    double max_step_turn = 0.5;
+    double start_delay = 0.25;
+    double stand_transfer = 0.0125;
+    double foot_toe = 0.10;
+    double foot_heel = 0.05;
+    double foot_half_width = 0.045;
+    double foot_clearance = 0.005;
+  };
+
+  /// What setRequest did. `rejected`: Velocity mode with a non-finite component, or an invalid mode; the
+  /// previous request is kept. (Stand and WalkOnSpot ignore the velocity fields, so they are never rejected.)
+  /// `clipped`: the velocity was limited to what the step box and the no-crossing rule allow.
+  /// `applied`: the request now in force (Stand/WalkOnSpot with zero velocities).
+  struct RequestReport {
+    bool rejected = false;
+    bool clipped = false;
+    WalkRequest applied;
+  };
+
+  /// Default parameters (paper values).
+  FootstepPlanner();
+  /// Validates `p`; throws std::invalid_argument naming the field and its limit.
+  explicit FootstepPlanner(const Parameters& p);
+
+  /// Standing double support from t on, feet at `left`/`right` (non-finite inputs are replaced by t = 0
+  /// and nominal feet about the origin). The request in force is kept: if it is a walk, stepping starts
+  /// start_delay after the next update().
+  void reset(double t, const Pose2& left, const Pose2& right) noexcept;
+
+  /// Set the request; applied from the next step that has not started, at the next update().
+  /// Limits per step: vx ∈ [−max_step_backward, max_step_forward]/T, |vy| ≤ (max_separation −
+  /// foot_separation)/(2T), |vθ| ≤ max_step_turn/(2T), and vθ further reduced if the turning step would
+  /// violate the no-crossing rule even at max_separation (checked from parallel feet).
+  RequestReport setRequest(const WalkRequest& r) noexcept;
+
+  /// Re-plan if the request changed, drop old steps (keep one before the current), extend the plan so it
+  /// covers [t_now, plan_until] (plan().endTime() > plan_until), bounded by StepPlan::kCapacity.
+  /// Non-finite t_now: no-op. NaN or plan_until < t_now: plan_until = t_now.
+  void update(double t_now, double plan_until) noexcept;
+
+  /// Step-timing control: the step current at t_now ends `extra` s later (stretch += extra) and every later
+  /// step shifts by `extra`. Only delays: extra ≤ 0, non-finite, or an open-ended step → no-op.
+  void stretchCurrentStep(double t_now, double extra) noexcept;
+
+  /// Clip a swing-foot pose `relative` to the support foot (support-foot frame) for a swing foot on
+  /// `swing_side` to the step box and the no-crossing rule (widen first, then reduce the turn). Sets
+  /// *clipped (if given) when the pose had to change. Non-finite input → nominal parallel pose.
+  Pose2 limitStep(Side swing_side, const Pose2& relative, bool* clipped = nullptr) const noexcept;
+
+  const StepPlan& plan() const noexcept { return plan_; }
+  const Step& current(double t) const noexcept { return plan_[plan_.indexAt(t)]; }
+  const Parameters& parameters() const noexcept { return p_; }
+  /// The request in force (as reported in RequestReport::applied).
+  const WalkRequest& request() const noexcept { return request_; }
+  /// True when the request in force makes the robot step (WalkOnSpot or Velocity).
+  bool walkingRequested() const noexcept { return request_.mode != WalkRequest::Mode::Stand; }
+
+ private:
+  void replan(double t_now) noexcept;
+  void extend(double t_now, double plan_until) noexcept;
+  Step nextStep(const Step& last) const noexcept;
+  Pose2 desiredRelative(Side swing_side, const WalkRequest& r) const noexcept;
+  double requiredSeparation(double x, double theta) const noexcept;  // canonical (left swing) frame
+  bool parallelAtNominal(const Pose2& left, const Pose2& right) const noexcept;
+
+  Parameters p_;
+  StepPlan plan_;
+  WalkRequest request_;
+  bool replan_pending_ = false;
+};
+
+}  // namespace naowalk

@@ -1,0 +1,325 @@
+#include "naowalk/footstep_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace naowalk {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void require(bool ok, const char* field, const char* limit) {
+  if (!ok)
+    throw std::invalid_argument(std::string("FootstepPlanner::Parameters::") + field + " must be " + limit);
+}
+
+bool finite(const Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
+
+bool sameRequest(const WalkRequest& a, const WalkRequest& b) {
+  return a.mode == b.mode && a.vx == b.vx && a.vy == b.vy && a.vtheta == b.vtheta;
+}
+
+Support supportOf(Side s) { return s == Side::Left ? Support::Left : Support::Right; }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------- Step
+
+Pose2 Step::supportFoot() const { return support == Support::Right ? right : left; }
+Pose2 Step::swingStart() const { return support == Support::Left ? right : (support == Support::Right ? left : right); }
+Side Step::swingSide() const { return support == Support::Right ? Side::Left : Side::Right; }
+double Step::duration() const { return t_end - t_begin; }
+double Step::nominalDuration() const { return duration() - stretch; }
+double Step::swingBegin() const { return t_begin + double_support; }
+double Step::nominalSwingDuration() const { return std::max(0.0, nominalDuration() - double_support); }
+Pose2 Step::leftAtEnd() const { return support == Support::Right ? swing_target : left; }
+Pose2 Step::rightAtEnd() const { return support == Support::Left ? swing_target : right; }
+
+// ------------------------------------------------------------------------------------------ StepPlan
+
+const Step& StepPlan::operator[](std::size_t i) const noexcept {
+  return steps_[size_ == 0 ? 0 : std::min(i, size_ - 1)];
+}
+
+Step& StepPlan::at(std::size_t i) noexcept { return steps_[size_ == 0 ? 0 : std::min(i, size_ - 1)]; }
+
+std::size_t StepPlan::indexAt(double t) const noexcept {
+  if (size_ == 0 || std::isnan(t)) return 0;
+  // Steps are sorted by time: the first one that has not ended at t is the one containing t (or the
+  // first one when t precedes the plan).
+  for (std::size_t i = 0; i < size_; ++i)
+    if (t < steps_[i].t_end) return i;
+  return size_ - 1;
+}
+
+double StepPlan::endTime() const noexcept { return size_ == 0 ? -kInf : steps_[size_ - 1].t_end; }
+
+bool StepPlan::push(const Step& s) noexcept {
+  if (size_ == kCapacity) return false;
+  steps_[size_++] = s;
+  return true;
+}
+
+void StepPlan::dropFront(std::size_t n) noexcept {
+  if (n >= size_) {
+    size_ = 0;
+    return;
+  }
+  // At most kCapacity copies of a small POD: bounded, and it keeps operator[] a plain array index.
+  std::copy(steps_.begin() + static_cast<std::ptrdiff_t>(n), steps_.begin() + static_cast<std::ptrdiff_t>(size_),
+            steps_.begin());
+  size_ -= n;
+}
+
+void StepPlan::truncate(std::size_t n) noexcept { size_ = std::min(n, size_); }
+
+// ----------------------------------------------------------------------------------- FootstepPlanner
+
+FootstepPlanner::FootstepPlanner() : FootstepPlanner(Parameters{}) {}
+
+FootstepPlanner::FootstepPlanner(const Parameters& p) : p_(p) {
+  const auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  require(std::isfinite(p.step_duration) && p.step_duration > 0.0 && p.step_duration <= 10.0, "step_duration",
+          "in (0, 10] s");
+  require(std::isfinite(p.double_support_share) && p.double_support_share >= 0.0 && p.double_support_share < 1.0,
+          "double_support_share", "in [0, 1)");
+  require(std::isfinite(p.min_separation) && p.min_separation > 0.0, "min_separation", "> 0 m");
+  require(std::isfinite(p.max_separation) && p.max_separation > p.min_separation, "max_separation",
+          "finite and > min_separation");
+  require(in(p.max_step_forward, 0.0, 1.0), "max_step_forward", "in [0, 1] m");
+  require(in(p.max_step_backward, 0.0, 1.0), "max_step_backward", "in [0, 1] m");
+  // cos(θ) > 0 is what keeps the no-crossing rule a simple bound on the lateral distance.
+  require(in(p.max_step_turn, 0.0, 1.0), "max_step_turn", "in [0, 1] rad");
+  require(in(p.start_delay, 0.0, 10.0), "start_delay", "in [0, 10] s");
+  require(in(p.stand_transfer, 0.0, 10.0), "stand_transfer", "in [0, 10] s");
+  require(std::isfinite(p.foot_toe) && p.foot_toe > 0.0, "foot_toe", "> 0 m");
+  require(std::isfinite(p.foot_heel) && p.foot_heel > 0.0, "foot_heel", "> 0 m");
+  require(std::isfinite(p.foot_half_width) && p.foot_half_width > 0.0, "foot_half_width", "> 0 m");
+  require(in(p.foot_clearance, 0.0, 1.0), "foot_clearance", "in [0, 1] m");
+  require(in(p.foot_separation, p.min_separation, p.max_separation), "foot_separation",
+          "in [min_separation, max_separation]");
+  require(p.foot_separation >= 2.0 * p.foot_half_width + p.foot_clearance, "foot_separation",
+          ">= 2*foot_half_width + foot_clearance (standing feet must not overlap)");
+  reset(0.0, Pose2{0.0, 0.5 * p_.foot_separation, 0.0}, Pose2{0.0, -0.5 * p_.foot_separation, 0.0});
+}
+
+void FootstepPlanner::reset(double t, const Pose2& left, const Pose2& right) noexcept {
+  Step s;
+  s.support = Support::Double;
+  const bool ok = finite(left) && finite(right);
+  s.left = ok ? left : Pose2{0.0, 0.5 * p_.foot_separation, 0.0};
+  s.right = ok ? right : Pose2{0.0, -0.5 * p_.foot_separation, 0.0};
+  s.swing_target = s.right;
+  s.t_begin = std::isfinite(t) ? t : 0.0;
+  s.t_end = kInf;
+  s.double_support = 0.0;  // no previous step: the ZMP starts at the midpoint
+  plan_.clear();
+  plan_.push(s);
+  replan_pending_ = false;
+}
+
+FootstepPlanner::RequestReport FootstepPlanner::setRequest(const WalkRequest& r) noexcept {
+  RequestReport rep;
+  WalkRequest a;
+  switch (r.mode) {
+    case WalkRequest::Mode::Stand: a = WalkRequest::stand(); break;
+    case WalkRequest::Mode::WalkOnSpot: a = WalkRequest::walkOnSpot(); break;
+    case WalkRequest::Mode::Velocity: {
+      if (!std::isfinite(r.vx) || !std::isfinite(r.vy) || !std::isfinite(r.vtheta)) {
+        rep.rejected = true;
+        rep.applied = request_;
+        return rep;
+      }
+      const double T = p_.step_duration;
+      a = WalkRequest::velocity(std::clamp(r.vx, -p_.max_step_backward / T, p_.max_step_forward / T),
+                                std::clamp(r.vy, -(p_.max_separation - p_.foot_separation) / (2.0 * T),
+                                           (p_.max_separation - p_.foot_separation) / (2.0 * T)),
+                                std::clamp(r.vtheta, -p_.max_step_turn / (2.0 * T), p_.max_step_turn / (2.0 * T)));
+      if (a.vtheta != 0.0) {
+        // The turning step from parallel feet at this speed: if the no-crossing rule cannot be met even
+        // at max_separation, limitStep reduces the turn; report the yaw rate that will really be walked.
+        const Side side = a.vtheta > 0.0 ? Side::Left : Side::Right;
+        const Pose2 want = desiredRelative(side, a);
+        const Pose2 got = limitStep(side, want);
+        if (std::fabs(got.theta) < std::fabs(want.theta) - 1e-12) a.vtheta = got.theta / (2.0 * T);
+      }
+      rep.clipped = a.vx != r.vx || a.vy != r.vy || a.vtheta != r.vtheta;
+      break;
+    }
+    default:
+      rep.rejected = true;
+      rep.applied = request_;
+      return rep;
+  }
+  rep.applied = a;
+  if (!sameRequest(a, request_)) {
+    request_ = a;
+    replan_pending_ = true;
+  }
+  return rep;
+}
+
+void FootstepPlanner::update(double t_now, double plan_until) noexcept {
+  if (!std::isfinite(t_now)) return;
+  if (std::isnan(plan_until) || plan_until < t_now) plan_until = t_now;
+  if (replan_pending_) {
+    replan(t_now);
+    replan_pending_ = false;
+  }
+  const std::size_t c = plan_.indexAt(t_now);
+  if (c > 1) plan_.dropFront(c - 1);  // keep the step before the current one for the ZMP transfer
+  extend(t_now, plan_until);
+}
+
+void FootstepPlanner::replan(double t_now) noexcept {
+  // Keep every step that has started; the first one is kept even if it lies in the future (after a
+  // reset to a later time) so the plan is never empty.
+  std::size_t keep = 1;
+  while (keep < plan_.size() && plan_[keep].t_begin <= t_now) ++keep;
+  plan_.truncate(keep);
+  Step& last = plan_.at(keep - 1);
+  // Stand requested while the start delay runs: nothing has moved yet, stay standing.
+  if (last.support == Support::Double && !walkingRequested()) last.t_end = kInf;
+}
+
+void FootstepPlanner::extend(double t_now, double plan_until) noexcept {
+  while (true) {
+    Step& last = plan_.at(plan_.size() - 1);
+    if (std::isinf(last.t_end)) {
+      if (!walkingRequested()) return;  // keep standing
+      // Standing and asked to walk: the double support ends start_delay from now (the MPC meanwhile
+      // previews the first transfer and shifts the CoM over the first support foot).
+      last.t_end = std::max(last.t_begin, t_now) + p_.start_delay;
+    }
+    if (last.t_end > plan_until || plan_.full()) return;
+    const Step next = nextStep(last);
+    plan_.push(next);
+    if (std::isinf(next.t_end)) return;  // stopped
+  }
+}
+
+bool FootstepPlanner::parallelAtNominal(const Pose2& left, const Pose2& right) const noexcept {
+  const Pose2 rel = left.relative(right);
+  constexpr double kTol = 1e-9;
+  return std::fabs(rel.x) <= kTol && std::fabs(rel.y + p_.foot_separation) <= kTol && std::fabs(rel.theta) <= kTol;
+}
+
+Step FootstepPlanner::nextStep(const Step& last) const noexcept {
+  Step n;
+  n.t_begin = last.t_end;
+  n.left = last.leftAtEnd();
+  n.right = last.rightAtEnd();
+
+  const bool walking = walkingRequested();
+  if (!walking && (last.support == Support::Double || parallelAtNominal(n.left, n.right))) {
+    // Stop: feet already parallel at nominal separation → open-ended standing.
+    n.support = Support::Double;
+    n.swing_target = n.right;
+    n.t_end = kInf;
+    n.double_support = p_.stand_transfer;
+    return n;
+  }
+
+  Side swing;
+  if (last.support == Support::Double) {
+    // First step from standing: open the leg on the side of the motion (documented in the header).
+    const WalkRequest& r = request_;
+    swing = (r.vy > 0.0) ? Side::Left : (r.vy < 0.0 ? Side::Right : (r.vtheta < 0.0 ? Side::Right : Side::Left));
+  } else {
+    swing = other(last.swingSide());  // alternate
+  }
+  const Side sup = other(swing);
+  const Pose2 support_pose = sup == Side::Left ? n.left : n.right;
+  n.support = supportOf(sup);
+  const Pose2 rel = walking ? limitStep(swing, desiredRelative(swing, request_))
+                            : Pose2{0.0, sign(swing) * p_.foot_separation, 0.0};  // closing step of a stop
+  n.swing_target = support_pose.compose(rel);
+  n.t_end = n.t_begin + p_.step_duration;
+  n.double_support = p_.double_support_share * p_.step_duration;
+  n.stretch = 0.0;
+  return n;
+}
+
+Pose2 FootstepPlanner::desiredRelative(Side swing, const WalkRequest& r) const noexcept {
+  // Canonical frame: mirror so that the swing foot is on +y; toe-out turn is +θ.
+  const double sg = sign(swing);
+  const double T = p_.step_duration;
+  const double open = (r.vy * sg > 0.0) ? 2.0 * std::fabs(r.vy) * T : 0.0;       // lateral: only this leg opens
+  const double th = (r.vtheta * sg > 0.0) ? 2.0 * std::fabs(r.vtheta) * T : 0.0;  // turning: only this foot turns
+  // The swing foot turns by th about the point midway between parallel feet at nominal separation
+  // (keeps turning on the spot centred), then the centre advances vx·T along the support foot's x.
+  const double half = 0.5 * p_.foot_separation;
+  const double x = r.vx * T - std::sin(th) * (half + open);
+  const double y = half + std::cos(th) * (half + open);
+  return Pose2{x, sg * y, sg * th};
+}
+
+double FootstepPlanner::requiredSeparation(double x, double th) const noexcept {
+  // Canonical frame: support foot at the origin (its inner edge at y = +w), swing foot at (x, Y, th).
+  // (a) lowest swing-foot corner above the support's edge line:  Y − w·cos th − g ≥ w + c
+  // (b) the support foot beyond the target's inner edge line, in the target frame:
+  //     x·sin th − Y·cos th + g + w·cos th ≤ −(w + c)
+  // with g = max(heel·sin th, −toe·sin th) the reach of the heel (toe-out) or toe (toe-in) corner.
+  const double w = p_.foot_half_width, c = p_.foot_clearance;
+  const double co = std::cos(th), si = std::sin(th);
+  const double g = std::max(p_.foot_heel * si, -p_.foot_toe * si);
+  const double a = w + c + w * co + g;
+  return std::max(a, (a + x * si) / co);
+}
+
+Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) const noexcept {
+  const double sg = sign(swing);
+  bool changed = false;
+  double x = rel.x, y = sg * rel.y, th = sg * rel.theta;
+  if (!finite(rel)) {
+    x = 0.0;
+    y = p_.foot_separation;
+    th = 0.0;
+    changed = true;
+  }
+  const auto clampTo = [&changed](double v, double lo, double hi) {
+    const double r = std::clamp(v, lo, hi);
+    changed |= (r != v);
+    return r;
+  };
+  th = clampTo(th, -p_.max_step_turn, p_.max_step_turn);
+  x = clampTo(x, -p_.max_step_backward, p_.max_step_forward);
+  y = clampTo(y, p_.min_separation, p_.max_separation);
+  if (requiredSeparation(x, th) > p_.max_separation) {
+    // Even the widest step crosses: reduce the turn. th = 0 is always feasible (validated
+    // foot_separation ≥ 2w + c), so bisection keeps a feasible `lo`. 40 halvings: < 1e-12 rad.
+    double lo = 0.0, hi = th;
+    for (int i = 0; i < 40; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      if (requiredSeparation(x, mid) <= p_.max_separation) lo = mid;
+      else hi = mid;
+    }
+    th = lo;
+    changed = true;
+  }
+  const double need = requiredSeparation(x, th);
+  if (y < need) {
+    y = std::min(need, p_.max_separation);
+    changed = true;
+  }
+  if (clipped) *clipped = changed;
+  return Pose2{x, sg * y, sg * th};
+}
+
+void FootstepPlanner::stretchCurrentStep(double t_now, double extra) noexcept {
+  if (!std::isfinite(t_now) || !std::isfinite(extra) || !(extra > 0.0) || plan_.empty()) return;
+  const std::size_t i = plan_.indexAt(t_now);
+  Step& s = plan_.at(i);
+  if (std::isinf(s.t_end)) return;
+  s.t_end += extra;
+  s.stretch += extra;
+  for (std::size_t j = i + 1; j < plan_.size(); ++j) {
+    plan_.at(j).t_begin += extra;
+    plan_.at(j).t_end += extra;  // +∞ stays +∞
+  }
+}
+
+}  // namespace naowalk
