@@ -16,6 +16,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace naowalk::test {
@@ -48,7 +49,10 @@ template <class T>
 std::string show(const T& v) {
   std::ostringstream os;
   os.precision(17);
-  os << v;
+  if constexpr (std::is_enum_v<T>)
+    os << static_cast<long long>(v) << " (enum)";
+  else
+    os << v;
   return os.str();
 }
 inline std::string show(bool v) { return v ? "true" : "false"; }

@@ -1,0 +1,152 @@
+// WalkingEngine — one control cycle of the Nao walk (DESIGN.md "The library"):
+//
+//   planner → ZMP reference → preview MPC (x and y) → swing foot → torso placement → leg IK → MotorCommand
+//
+// plus a Telemetry struct holding every intermediate signal of the cycle. The lateral balance controllers of
+// the paper (§4: angular-velocity control, step-timing control) plug in at two points, both marked in the
+// implementation: the CoM state the lateral MPC sees, and the time until the support exchange.
+//
+// Real-time contract: the constructor allocates and validates (throws std::invalid_argument with the name of
+// the offending parameter); `step()` never allocates, never throws, does no I/O and has bounded work.
+//
+// Frames: `odometry` (world-fixed, ground plane z = 0, x forward at start), `torso` (Nao torso frame), `sole`
+// (45.19 mm below AnkleRoll, the foot frame on the ground). The engine keeps its own clock t_k = k·cycle_time.
+#pragma once
+
+#include "naowalk/footstep_planner.hpp"
+#include "naowalk/leg_kinematics.hpp"
+#include "naowalk/preview_mpc.hpp"
+#include "naowalk/swing_foot_trajectory.hpp"
+#include "naowalk/types.hpp"
+#include "naowalk/zmp_reference.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+namespace naowalk {
+
+/// The four configurations the paper compares (§5), switchable at run time.
+enum class BalanceMode : std::uint8_t { Open = 0, AngularVelocity = 1, StepTiming = 2, Both = 3 };
+const char* balanceModeName(BalanceMode m);
+/// Parse "open", "avc", "timing", "both"; returns false (and leaves `out`) on anything else.
+bool parseBalanceMode(const char* text, BalanceMode& out);
+
+/// Everything the engine computed in one cycle (plain data, for logs, plots and replay).
+struct Telemetry {
+  std::uint64_t cycle = 0;       ///< cycles since construction/reset
+  double time = 0.0;             ///< s, engine clock
+  Support support = Support::Double;  ///< who carries the robot now (Double inside the double-support share)
+  double time_to_exchange = 0.0;      ///< s until the current step's touchdown (∞ standing → large value)
+  Eigen::Vector2d zmp_reference = Eigen::Vector2d::Zero();  ///< p_{k+1} fed to the MPCs [m], odometry
+  Eigen::Vector2d zmp = Eigen::Vector2d::Zero();            ///< ZMP of the cart-table state after the update [m]
+  Eigen::Vector3d com_x = Eigen::Vector3d::Zero();  ///< commanded sagittal CoM state [x, ẋ, ẍ], odometry
+  Eigen::Vector3d com_y = Eigen::Vector3d::Zero();  ///< commanded lateral CoM state [y, ẏ, ÿ], odometry
+  double com_z = 0.0;                               ///< commanded CoM height [m]
+  Eigen::Vector2d jerk = Eigen::Vector2d::Zero();   ///< MPC jerk per axis [m/s³]
+  Eigen::Vector3d left_foot = Eigen::Vector3d::Zero();   ///< sole position [m], odometry
+  Eigen::Vector3d right_foot = Eigen::Vector3d::Zero();  ///< sole position [m], odometry
+  double left_yaw = 0.0, right_yaw = 0.0;                ///< sole yaw [rad], odometry
+  Pose2 torso;                       ///< torso ground projection and yaw, odometry
+  double torso_height = 0.0;         ///< torso origin above the ground [m]
+  double com_placement_residual = 0.0;  ///< |CoM(joints) − CoM(MPC)| after torso placement [m]
+  bool ik_unreachable = false;       ///< a foot target was clamped to the reachable set
+  bool ik_limited = false;           ///< a joint limit was applied
+  double hip_yaw_pitch_residual = 0.0;  ///< rad, from the one-motor HipYawPitch blend
+  bool request_clipped = false;      ///< the walk request exceeded the step box
+  bool request_rejected = false;     ///< the walk request was NaN/Inf and ignored
+  BalanceMode balance = BalanceMode::Open;
+};
+
+class WalkingEngine {
+ public:
+  /// Engine parameters (each component documents its own table in its header).
+  ///
+  /// | name | unit | default | meaning |
+  /// |---|---|---|---|
+  /// | cycle_time | s | 0.01 | control period T; the MPC gains are derived from it at construction |
+  /// | com_height | m | 0.255 | CoM height h above the soles (paper §5); the cart-table model and IK use it |
+  /// | torso_pitch | rad | 0.0 | constant forward lean of the torso |
+  /// | leg_stiffness | 0..1 | 0.8 | stiffness of the leg joints while walking |
+  /// | arm_stiffness | 0..1 | 0.3 | stiffness of arms and head |
+  /// | com_placement_iterations | – | 3 | fixed-point iterations placing the torso under the MPC CoM |
+  /// | mpc.* | | | PreviewMpc::Parameters (r_over_q, horizon; T and h come from above) |
+  /// | planner.* | | | FootstepPlanner::Parameters |
+  /// | zmp.* | | | ZmpReference::Parameters |
+  /// | swing.* | | | SwingFootTrajectory::Parameters |
+  /// | kinematics.* | | | LegKinematics::Parameters |
+  struct Parameters {
+    double cycle_time = 0.01;
+    double com_height = 0.255;
+    double torso_pitch = 0.0;
+    double leg_stiffness = 0.8;
+    double arm_stiffness = 0.3;
+    int com_placement_iterations = 3;
+    PreviewMpc::Parameters mpc;
+    FootstepPlanner::Parameters planner;
+    ZmpReference::Parameters zmp;
+    SwingFootTrajectory::Parameters swing;
+    LegKinematics::Parameters kinematics;
+    BalanceMode balance = BalanceMode::Open;
+  };
+
+  WalkingEngine();  ///< paper defaults
+  explicit WalkingEngine(const Parameters& p);
+
+  /// Stand in double support at the odometry origin, CoM centred between the feet at rest.
+  void reset() noexcept;
+
+  /// One control cycle. `sensors` is not used by the open-loop pipeline (it feeds the balance controllers).
+  MotorCommand step(const SensorFrame& sensors, const WalkRequest& request) noexcept;
+
+  const Telemetry& telemetry() const noexcept { return telemetry_; }
+  const Parameters& parameters() const noexcept { return params_; }
+  /// The joint angles of standing still (CoM at com_height, feet at the nominal separation).
+  const JointArray& standingPose() const noexcept { return standing_pose_; }
+  void setBalanceMode(BalanceMode m) noexcept { balance_ = m; }
+  BalanceMode balanceMode() const noexcept { return balance_; }
+  /// Robot pose in the odometry frame (torso ground projection).
+  Pose2 odometry() const noexcept { return telemetry_.torso; }
+  /// True while steps are being made (false once standing in double support with no step planned).
+  bool isWalking() const noexcept;
+
+  const FootstepPlanner& planner() const noexcept { return planner_; }
+  const PreviewMpc& mpcX() const noexcept { return mpc_x_; }
+  const PreviewMpc& mpcY() const noexcept { return mpc_y_; }
+
+ private:
+  struct FeetPose {
+    Eigen::Isometry3d left, right;  // soles in odometry
+  };
+  FeetPose feetAt(double t) const noexcept;
+  /// Place the torso so that the whole-body CoM lands on `com` (odometry) and solve the legs into `q`.
+  void placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_yaw, const FeetPose& feet,
+                          double left_weight, JointArray& q) noexcept;
+
+  Parameters params_;
+  PreviewMpc mpc_x_, mpc_y_;
+  FootstepPlanner planner_;
+  ZmpReference zmp_;
+  SwingFootTrajectory swing_;
+  LegKinematics kinematics_;
+  BalanceMode balance_;
+
+  std::vector<double> ref_x_, ref_y_;  // the preview windows p_{k+1..k+N}, allocated once
+  Eigen::Vector3d state_x_, state_y_;  // cart-table states [c, ċ, c̈]
+  std::uint64_t cycle_ = 0;
+  WalkRequest last_request_;
+  JointArray standing_pose_{};
+  JointArray arm_pose_{};
+  Eigen::Vector3d com_offset_torso_ = Eigen::Vector3d::Zero();  // CoM in torso frame, warm start
+  Telemetry telemetry_;
+};
+
+/// Visit every engine parameter by its dotted name, for config files and documentation:
+/// `v(name, value_ref, unit, description)` with value_ref a double&, int& or bool&.
+template <class Visitor>
+void visitParameters(WalkingEngine::Parameters& p, Visitor&& v);
+
+}  // namespace naowalk
+
+#include "naowalk/walking_engine_parameters.inl"

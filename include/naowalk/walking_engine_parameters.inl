@@ -1,0 +1,39 @@
+// The engine's parameters by dotted name (included by walking_engine.hpp). One list serves the config-file
+// loader, the `config KEY VALUE` control command and the README's parameter reference, so they cannot drift.
+#pragma once
+
+namespace naowalk {
+
+template <class Visitor>
+void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
+  v("cycle_time", p.cycle_time, "s", "control period T; MPC gains are derived from it at start-up");
+  v("com_height", p.com_height, "m", "CoM height h above the soles (cart-table model)");
+  v("torso_pitch", p.torso_pitch, "rad", "constant forward lean of the torso");
+  v("leg_stiffness", p.leg_stiffness, "0..1", "stiffness of the leg joints");
+  v("arm_stiffness", p.arm_stiffness, "0..1", "stiffness of the arm and head joints");
+  v("com_placement_iterations", p.com_placement_iterations, "-",
+    "fixed-point iterations placing the torso under the MPC CoM");
+  v("mpc.r_over_q", p.mpc.r_over_q, "-", "jerk weight relative to ZMP tracking (paper: 1e-7)");
+  v("mpc.horizon", p.mpc.horizon, "samples", "preview horizon N (unstable below ~67 at R/Q = 1e-7)");
+  v("mpc.gravity", p.mpc.gravity, "m/s^2", "gravitational acceleration g");
+  v("planner.step_duration", p.planner.step_duration, "s", "duration of one step (paper: 0.25)");
+  v("planner.double_support_share", p.planner.double_support_share, "-",
+    "fraction of each step with both feet down (paper: 0.05)");
+  v("planner.foot_separation", p.planner.foot_separation, "m", "nominal distance between the feet (paper: 0.1)");
+  v("planner.min_separation", p.planner.min_separation, "m", "step box: smallest foot separation");
+  v("planner.max_separation", p.planner.max_separation, "m", "step box: largest foot separation");
+  v("planner.max_step_forward", p.planner.max_step_forward, "m", "step box: swing foot ahead of support");
+  v("planner.max_step_backward", p.planner.max_step_backward, "m", "step box: swing foot behind support");
+  v("planner.max_step_turn", p.planner.max_step_turn, "rad", "step box: turn per step");
+  v("planner.start_delay", p.planner.start_delay, "s", "double support between a walk request and lift-off");
+  v("planner.stand_transfer", p.planner.stand_transfer, "s", "ZMP transfer into the midpoint when stopping");
+  v("planner.foot_clearance", p.planner.foot_clearance, "m", "gap kept between the feet (no-crossing rule)");
+  v("zmp.lateral_inward_offset", p.zmp.lateral_inward_offset, "m",
+    "ZMP reference shifted toward the robot centre (paper: 0.01)");
+  v("zmp.forward_offset", p.zmp.forward_offset, "m", "ZMP reference shifted forward of the foot (paper: 0.005)");
+  v("swing.step_height", p.swing.step_height, "m", "apex height of the swing foot");
+  v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
+    "left-leg weight of the shared HipYawPitch when no support side is given");
+}
+
+}  // namespace naowalk

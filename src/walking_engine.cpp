@@ -1,0 +1,271 @@
+#include "naowalk/walking_engine.hpp"
+
+#include "naowalk/robot_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace naowalk {
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("WalkingEngine: " + what);
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+PreviewMpc::Parameters mpcParameters(const WalkingEngine::Parameters& p) {
+  // The cycle time and CoM height are engine-level facts; the MPC gains are derived from them here, at
+  // start-up, so a 12 ms robot never runs 10 ms gains (anchors-and-style.md, lesson 2).
+  PreviewMpc::Parameters m = p.mpc;
+  m.cycle_time = p.cycle_time;
+  m.com_height = p.com_height;
+  return m;
+}
+
+const WalkingEngine::Parameters& validated(const WalkingEngine::Parameters& p) {
+  require(finite(p.cycle_time) && p.cycle_time > 0.0 && p.cycle_time <= 0.1,
+          "cycle_time must be in (0, 0.1] s, got " + std::to_string(p.cycle_time));
+  require(finite(p.com_height) && p.com_height >= 0.15 && p.com_height <= 0.32,
+          "com_height must be in [0.15, 0.32] m (Nao leg geometry), got " + std::to_string(p.com_height));
+  require(finite(p.torso_pitch) && std::fabs(p.torso_pitch) <= 0.5,
+          "torso_pitch must be within ±0.5 rad, got " + std::to_string(p.torso_pitch));
+  require(finite(p.leg_stiffness) && p.leg_stiffness >= 0.0 && p.leg_stiffness <= 1.0,
+          "leg_stiffness must be in [0, 1], got " + std::to_string(p.leg_stiffness));
+  require(finite(p.arm_stiffness) && p.arm_stiffness >= 0.0 && p.arm_stiffness <= 1.0,
+          "arm_stiffness must be in [0, 1], got " + std::to_string(p.arm_stiffness));
+  require(p.com_placement_iterations >= 1 && p.com_placement_iterations <= 20,
+          "com_placement_iterations must be in [1, 20], got " +
+              std::to_string(p.com_placement_iterations));
+  return p;
+}
+
+Eigen::Isometry3d groundPose(double x, double y, double z, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+double yawOf(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
+bool sameRequest(const WalkRequest& a, const WalkRequest& b) {
+  return a.mode == b.mode && a.vx == b.vx && a.vy == b.vy && a.vtheta == b.vtheta;
+}
+
+}  // namespace
+
+const char* balanceModeName(BalanceMode m) {
+  switch (m) {
+    case BalanceMode::Open: return "open";
+    case BalanceMode::AngularVelocity: return "avc";
+    case BalanceMode::StepTiming: return "timing";
+    case BalanceMode::Both: return "both";
+  }
+  return "?";
+}
+
+bool parseBalanceMode(const char* text, BalanceMode& out) {
+  if (!text) return false;
+  for (BalanceMode m : {BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
+                        BalanceMode::Both}) {
+    if (std::strcmp(text, balanceModeName(m)) == 0) {
+      out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+WalkingEngine::WalkingEngine() : WalkingEngine(Parameters{}) {}
+
+WalkingEngine::WalkingEngine(const Parameters& p)
+    : params_(validated(p)),
+      mpc_x_(mpcParameters(params_)),
+      mpc_y_(mpcParameters(params_)),
+      planner_(params_.planner),
+      zmp_(params_.zmp),
+      swing_(params_.swing),
+      kinematics_(params_.kinematics),
+      balance_(params_.balance),
+      ref_x_(static_cast<std::size_t>(mpc_x_.horizon())),
+      ref_y_(static_cast<std::size_t>(mpc_y_.horizon())) {
+  // Arms and head as in the robot model's recommended stand (hanging, slightly abducted, clear of the legs).
+  arm_pose_ = ::naowalk::standingPose();
+  reset();
+  // The standing pose is part of the engine's contract (the module ramps into it): it must be reachable.
+  require(!telemetry_.ik_unreachable,
+          "the standing pose is unreachable: com_height " + std::to_string(params_.com_height) +
+              " m with foot_separation " + std::to_string(params_.planner.foot_separation) + " m");
+}
+
+void WalkingEngine::reset() noexcept {
+  const double half = 0.5 * params_.planner.foot_separation;
+  planner_.reset(0.0, Pose2{0.0, half, 0.0}, Pose2{0.0, -half, 0.0});
+  const Eigen::Vector2d zmp0 = zmp_.at(planner_.plan(), 0.0);
+  state_x_ = Eigen::Vector3d(zmp0.x(), 0.0, 0.0);
+  state_y_ = Eigen::Vector3d(zmp0.y(), 0.0, 0.0);
+  cycle_ = 0;
+  last_request_ = WalkRequest::stand();
+  com_offset_torso_.setZero();
+  telemetry_ = Telemetry{};
+
+  JointArray q = arm_pose_;
+  const FeetPose feet = feetAt(0.0);
+  // Solve twice: the first pass warms up the CoM offset in the torso frame.
+  for (int pass = 0; pass < 2; ++pass)
+    placeTorsoAndSolve({state_x_.x(), state_y_.x(), params_.com_height}, 0.0, feet, 0.5, q);
+  standing_pose_ = q;
+  telemetry_.com_x = state_x_;
+  telemetry_.com_y = state_y_;
+  telemetry_.com_z = params_.com_height;
+  telemetry_.zmp_reference = zmp0;
+  telemetry_.zmp = zmp0;
+  telemetry_.balance = balance_;
+}
+
+bool WalkingEngine::isWalking() const noexcept {
+  const StepPlan& plan = planner_.plan();
+  const double now = static_cast<double>(cycle_) * params_.cycle_time;
+  for (std::size_t i = plan.indexAt(now); i < plan.size(); ++i)
+    if (plan[i].support != Support::Double) return true;
+  return false;
+}
+
+WalkingEngine::FeetPose WalkingEngine::feetAt(double t) const noexcept {
+  const StepPlan& plan = planner_.plan();
+  const Step& step = plan[plan.indexAt(t)];
+  if (step.support == Support::Double) {
+    return {groundPose(step.left.x, step.left.y, 0.0, step.left.theta),
+            groundPose(step.right.x, step.right.y, 0.0, step.right.theta)};
+  }
+  const Pose2 support = step.supportFoot();
+  const Pose2 from = step.swingStart();
+  Eigen::Isometry3d swing = groundPose(from.x, from.y, 0.0, from.theta);
+  if (t > step.swingBegin()) {
+    const SwingFootTrajectory::Sample s =
+        swing_.evaluate(support.relative(from), support.relative(step.swing_target), t - step.swingBegin(),
+                        step.nominalSwingDuration(), std::max(0.0, step.t_end - t));
+    const Eigen::Vector2d p = support.toParent(s.position.head<2>());
+    swing = groundPose(p.x(), p.y(), s.position.z(), support.theta + s.yaw);
+  }
+  const Eigen::Isometry3d stance = groundPose(support.x, support.y, 0.0, support.theta);
+  return step.support == Support::Left ? FeetPose{stance, swing} : FeetPose{swing, stance};
+}
+
+void WalkingEngine::placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_yaw,
+                                       const FeetPose& feet, double left_weight,
+                                       JointArray& q) noexcept {
+  // Fixed point: the torso position p satisfies p + R·c(q(p)) = com, where c is the whole-body CoM in
+  // the torso frame and q(p) the leg IK for that torso position. Only the legs (≈ 30 % of the mass) move
+  // with p, so the iteration contracts quickly; the warm start makes one pass nearly exact.
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(torso_yaw, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(params_.torso_pitch, Eigen::Vector3d::UnitY()))
+                                .toRotationMatrix();
+  Eigen::Vector3d c = com_offset_torso_;
+  Eigen::Isometry3d torso = Eigen::Isometry3d::Identity();
+  torso.linear() = R;
+  bool unreachable = false, limited = false;
+  double hyp_residual = 0.0;
+  for (int i = 0; i < params_.com_placement_iterations; ++i) {
+    torso.translation() = com - R * c;
+    const Eigen::Isometry3d inv = torso.inverse(Eigen::Isometry);
+    const LegKinematics::Solution sol =
+        kinematics_.inverse(inv * feet.left, inv * feet.right, left_weight, q);
+    unreachable = !sol.reachable;
+    limited = sol.limited;
+    hyp_residual = sol.hip_yaw_pitch_residual;
+    c = centerOfMass(q);
+  }
+  com_offset_torso_ = c;
+  telemetry_.com_placement_residual = (torso.translation() + R * c - com).norm();
+  telemetry_.ik_unreachable = unreachable;
+  telemetry_.ik_limited = limited;
+  telemetry_.hip_yaw_pitch_residual = hyp_residual;
+  telemetry_.torso = Pose2{torso.translation().x(), torso.translation().y(), torso_yaw};
+  telemetry_.torso_height = torso.translation().z();
+}
+
+MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& request) noexcept {
+  (void)sensors;  // the open-loop pipeline does not read the sensors; the balance controllers do
+  const double T = params_.cycle_time;
+  const double t = static_cast<double>(cycle_) * T;
+  const std::size_t N = ref_x_.size();
+
+  // 1. Footstep planner: a changed request applies from the next step that has not started.
+  telemetry_.request_clipped = false;
+  telemetry_.request_rejected = false;
+  if (!sameRequest(request, last_request_)) {
+    const FootstepPlanner::RequestReport report = planner_.setRequest(request);
+    telemetry_.request_clipped = report.clipped;
+    telemetry_.request_rejected = report.rejected;
+    last_request_ = request;
+  }
+  planner_.update(t, t + static_cast<double>(N + 1) * T);
+
+  // 2. ZMP reference p_{k+1} .. p_{k+N} (NOTES §1: the column starts one sample ahead).
+  zmp_.fill(planner_.plan(), t, T, N, ref_x_.data(), ref_y_.data());
+
+  // 3. Preview MPC, one per axis (paper Eq. 2 in gain-row form, NOTES §1).
+  //    Balance hook (issue 3): the CoM state the lateral MPC sees — the angular-velocity controller's
+  //    offset y_c = −K_c·θ (Eq. 7) and the phase-space bounds act here.
+  const Eigen::Vector3d seen_y = state_y_;
+  const double ux = mpc_x_.jerk(state_x_, ref_x_.data());
+  const double uy = mpc_y_.jerk(seen_y, ref_y_.data());
+  state_x_ = mpc_x_.advance(state_x_, ux);
+  state_y_ = mpc_y_.advance(seen_y, uy);
+
+  // 4. Feet at the commanded instant t_{k+1}. Balance hook (issue 3): the step-timing controller
+  //    stretches the current step here (planner_.stretchCurrentStep) before the feet are evaluated.
+  const double t1 = t + T;
+  const StepPlan& plan = planner_.plan();
+  const Step& current = plan[plan.indexAt(t1)];
+  const FeetPose feet = feetAt(t1);
+
+  // 5. Torso placement and leg IK. HipYawPitch weight: the support leg's ideal value, blended linearly
+  //    from the previous support during the double-support share.
+  const Support phase = ZmpReference::phase(current, t1);
+  double left_weight = LegKinematics::leftWeightForSupport(current.support);
+  const std::size_t ci = plan.indexAt(t1);
+  if (current.support != Support::Double && ci > 0 && current.double_support > 0.0 &&
+      t1 < current.t_begin + current.double_support) {
+    const double s = (t1 - current.t_begin) / current.double_support;
+    left_weight = LegKinematics::leftWeightForSupport(plan[ci - 1].support) * (1.0 - s) + left_weight * s;
+  }
+  const double left_yaw = yawOf(feet.left), right_yaw = yawOf(feet.right);
+  const double torso_yaw = left_yaw + 0.5 * wrapAngle(right_yaw - left_yaw);
+  JointArray q = arm_pose_;
+  placeTorsoAndSolve({state_x_.x(), state_y_.x(), params_.com_height}, torso_yaw, feet, left_weight, q);
+
+  // 6. Output.
+  MotorCommand cmd;
+  cmd.position = q;
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    const bool leg = i >= index(Joint::LHipYawPitch) && i <= index(Joint::RAnkleRoll);
+    cmd.stiffness[i] = leg ? params_.leg_stiffness : params_.arm_stiffness;
+  }
+
+  Telemetry& tm = telemetry_;
+  tm.cycle = ++cycle_;
+  tm.time = t1;
+  tm.support = phase;
+  tm.time_to_exchange = current.t_end - t1;
+  tm.zmp_reference = Eigen::Vector2d(ref_x_[0], ref_y_[0]);
+  tm.zmp = Eigen::Vector2d(mpc_x_.zmp(state_x_), mpc_y_.zmp(state_y_));
+  tm.com_x = state_x_;
+  tm.com_y = state_y_;
+  tm.com_z = params_.com_height;
+  tm.jerk = Eigen::Vector2d(ux, uy);
+  tm.left_foot = feet.left.translation();
+  tm.right_foot = feet.right.translation();
+  tm.left_yaw = left_yaw;
+  tm.right_yaw = right_yaw;
+  tm.balance = balance_;
+  return cmd;
+}
+
+}  // namespace naowalk
