@@ -15,6 +15,7 @@
 #include <exception>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -27,7 +28,8 @@ void usage(std::FILE* out) {
                "  --velocity VX VY VTH walk at VX, VY [m/s] and VTH [rad/s]\n"
                "  --seconds S          duration of the pattern (default 10)\n"
                "  --out FILE           write the CSV there instead of stdout\n"
-               "  --summary            print a one-line JSON summary instead of the CSV\n");
+               "  --summary            print a one-line JSON summary instead of the CSV\n"
+               "  --list-parameters    print the engine parameters (name, default, unit, meaning) as Markdown\n");
 }
 
 bool parseDouble(const char* s, double& out) {
@@ -79,6 +81,17 @@ int main(int argc, char** argv) {
       out_path = argv[++i];
     } else if (a == "--summary") {
       summary = true;
+    } else if (a == "--list-parameters") {
+      WalkingEngine::Parameters defaults;
+      std::printf("| name | default | unit | meaning |\n|---|---|---|---|\n");
+      visitParameters(defaults, [](const char* name, auto& value, const char* unit, const char* meaning) {
+        using V = std::decay_t<decltype(value)>;
+        if constexpr (std::is_same_v<V, double>)
+          std::printf("| `%s` | %g | %s | %s |\n", name, value, unit, meaning);
+        else
+          std::printf("| `%s` | %d | %s | %s |\n", name, static_cast<int>(value), unit, meaning);
+      });
+      return 0;
     } else if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
