@@ -1,5 +1,7 @@
 #include "naowalk/robot_model.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace naowalk {
@@ -161,15 +163,26 @@ void allLinkPoses(const JointArray& q, LinkPoses& out) noexcept {
   }
 }
 
-Eigen::Vector3d centerOfMass(const JointArray& q) noexcept {
-  LinkPoses poses;
-  allLinkPoses(q, poses);
+Eigen::Vector3d massMoment(const JointArray& q, Link first, Link last) noexcept {
+  const std::size_t begin = idx(first), end = std::min(idx(last) + 1, kMassLinkCount);
+  LinkPoses poses;  // only [begin, end) is filled; parents outside the range are the torso
   Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < kMassLinkCount; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const LinkInfo& info = nao::kLinks[i];
+    const std::size_t parent = idx(info.parent);
+    if (i == idx(Link::Torso))
+      poses[i] = Eigen::Isometry3d::Identity();
+    else if (parent < begin)  // child of the torso, which is outside the range
+      poses[i] = localTransform(info, q);
+    else
+      poses[i] = poses[parent] * localTransform(info, q);
     weighted += info.mass * (poses[i] * Eigen::Vector3d(info.com[0], info.com[1], info.com[2]));
   }
-  return weighted / kTotalMass;
+  return weighted;
+}
+
+Eigen::Vector3d centerOfMass(const JointArray& q) noexcept {
+  return massMoment(q, Link::Torso, Link::RAnkle) / kTotalMass;
 }
 
 double totalMass() noexcept { return kTotalMass; }

@@ -96,6 +96,9 @@ WalkingEngine::WalkingEngine(const Parameters& p)
       ref_y_(static_cast<std::size_t>(mpc_y_.horizon())) {
   // Arms and head as in the robot model's recommended stand (hanging, slightly abducted, clear of the legs).
   arm_pose_ = ::naowalk::standingPose();
+  // The upper body does not move relative to the torso, so its mass moment is computed once; the
+  // torso placement then only recomputes the legs (centerOfMass = (upper + legs) / M).
+  upper_body_moment_ = massMoment(arm_pose_, Link::Torso, Link::RWrist);
   reset();
   // The standing pose is part of the engine's contract (the module ramps into it): it must be reachable.
   require(!telemetry_.ik_unreachable,
@@ -179,7 +182,7 @@ void WalkingEngine::placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_
     unreachable = !sol.reachable;
     limited = sol.limited;
     hyp_residual = sol.hip_yaw_pitch_residual;
-    c = centerOfMass(q);
+    c = (upper_body_moment_ + massMoment(q, Link::LPelvis, Link::RAnkle)) / totalMass();
   }
   com_offset_torso_ = c;
   telemetry_.com_placement_residual = (torso.translation() + R * c - com).norm();

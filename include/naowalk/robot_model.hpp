@@ -178,6 +178,12 @@ void allLinkPoses(const JointArray& q, LinkPoses& out) noexcept;
 /// Same non-finite rule as linkPose. No allocation.
 Eigen::Vector3d centerOfMass(const JointArray& q) noexcept;
 
+/// Mass moment Σ mᵢ (pᵢ + Rᵢ cᵢ) [kg·m] in the torso frame over the table range [first, last]. Every link
+/// of the range must have its parent inside the range or be a child of the torso (true for the upper
+/// body Torso..RWrist and for the legs LPelvis..RAnkle). Lets a caller whose arms do not move recompute
+/// only the legs: centerOfMass = (massMoment(upper) + massMoment(legs)) / totalMass(). No allocation.
+Eigen::Vector3d massMoment(const JointArray& q, Link first, Link last) noexcept;
+
 /// Total mass of the model [kg] (5.35961 kg: V5 URDF links with the V6 head).
 double totalMass() noexcept;
 

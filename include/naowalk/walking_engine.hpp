@@ -138,6 +138,7 @@ class WalkingEngine {
   WalkRequest last_request_;
   JointArray standing_pose_{};
   JointArray arm_pose_{};
+  Eigen::Vector3d upper_body_moment_ = Eigen::Vector3d::Zero();  // Σ m·c of torso, head, arms [kg·m]
   Eigen::Vector3d com_offset_torso_ = Eigen::Vector3d::Zero();  // CoM in torso frame, warm start
   Telemetry telemetry_;
 };
