@@ -1,0 +1,35 @@
+# naowalk_sim: the simulated Nao (MuJoCo 2.2). Optional: without MuJoCo the target is not defined and
+# the `sim` tests are skipped. Debian's mujocoConfig.cmake is broken (it needs libqhull-dev and GL),
+# so MuJoCo is located directly and wrapped in an imported target.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+find_package(Boost 1.70 QUIET)  # header-only Boost.PropertyTree for the parameter file
+
+if(NOT MUJOCO_INCLUDE_DIR OR NOT MUJOCO_LIBRARY)
+  message(STATUS "naowalk: MuJoCo not found (mujoco/mujoco.h, libmujoco) - naowalk_sim and the sim tests are skipped")
+  return()
+endif()
+if(NOT Boost_FOUND)
+  message(STATUS "naowalk: Boost headers not found - naowalk_sim and the sim tests are skipped")
+  return()
+endif()
+message(STATUS "naowalk: MuJoCo found: ${MUJOCO_LIBRARY}")
+
+if(NOT TARGET naowalk_mujoco)
+  add_library(naowalk_mujoco UNKNOWN IMPORTED)
+  set_target_properties(naowalk_mujoco PROPERTIES
+    IMPORTED_LOCATION ${MUJOCO_LIBRARY}
+    INTERFACE_INCLUDE_DIRECTORIES ${MUJOCO_INCLUDE_DIR})
+endif()
+
+add_library(naowalk_sim
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim_parameters.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim_robot.cpp)
+target_include_directories(naowalk_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(naowalk_sim PUBLIC naowalk::naowalk naowalk_mujoco PRIVATE Boost::headers)
+# Build-time locations of the model and the documented defaults; both can be overridden at run time
+# ($NAOWALK_SIM_MODEL, $NAOWALK_SIM_PARAMETERS, or the constructor / loader arguments).
+target_compile_definitions(naowalk_sim PRIVATE
+  NAOWALK_SIM_MODEL_PATH="${CMAKE_CURRENT_SOURCE_DIR}/model/nao.xml"
+  NAOWALK_SIM_PARAMETERS_PATH="${CMAKE_CURRENT_SOURCE_DIR}/sim_parameters.ini")
+naowalk_warnings(naowalk_sim)

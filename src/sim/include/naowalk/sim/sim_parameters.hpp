@@ -1,0 +1,118 @@
+// naowalk::sim — parameters of the simulated Nao (physics step, control period, delays, servos, sensor
+// noise, contact and fall detection).
+//
+// The documented defaults live in ONE place as data: src/sim/sim_parameters.ini (installed next to the
+// model). The struct below carries the same values as C++ defaults so tests and tools can build
+// parameters in memory; a test (test_sim_parameters) checks that the file and the struct agree.
+//
+// Parameters (ini section.key, unit, default, meaning):
+//
+// | key                          | unit      | default   | meaning                                                        |
+// |------------------------------|-----------|-----------|----------------------------------------------------------------|
+// | timing.physics_dt            | s         | 0.001     | MuJoCo time step (Euler, implicit joint damping), (0, 0.005]   |
+// | timing.control_period        | s         | 0.01      | one stepControlPeriod(); integer multiple of physics_dt (DCM 10 ms, LoLA 12 ms) |
+// | timing.delay_cycles          | cycles    | 4         | command→measurement delay in total (paper: 4 × 10 ms): a command set after reading frame n first shows in frame n + delay_cycles; ≥ 1 + sensor_delay_cycles, ≤ 32 |
+// | timing.sensor_delay_cycles   | cycles    | 1         | part of the delay on the measurement side (sensors() returns a sample this many periods old); the rest, delay_cycles − 1 − sensor_delay_cycles, delays the command |
+// | servo_<group>.kp             | N·m/rad   | see below | position gain of the motor controller                          |
+// | servo_<group>.kd             | N·m·s/rad | see below | velocity gain of the motor controller (inside the torque limit)|
+// | servo_<group>.torque_max     | N·m       | see below | torque at Stiffness 1; Stiffness s limits |τ| to s·torque_max (ALD-STIFF) |
+// | servo_<group>.damping        | N·m·s/rad | see below | passive joint damping (gearbox, back-EMF), also at Stiffness 0 |
+// | servo_<group>.armature       | kg·m²     | see below | reflected rotor inertia (rotor ≈ 0.9 g·cm² × gear ratio², estimate) |
+// | servo_<group>.frictionloss   | N·m       | see below | dry friction of the gearbox                                    |
+// | noise.gyro                   | rad/s     | 0.005     | std dev of the gyroscope noise                                 |
+// | noise.accelerometer          | m/s²      | 0.05      | std dev of the accelerometer noise                             |
+// | noise.angles                 | rad       | 0.002     | std dev of the IMU-board AngleX/AngleY noise                   |
+// | noise.encoder                | rad       | 0         | std dev of the joint encoder noise (before quantisation)       |
+// | noise.encoder_resolution     | rad       | 0.0015339808 | encoder quantum (12-bit magnetic encoder, 2π/4096); 0 = none |
+// | noise.fsr                    | kg        | 0.02      | std dev of each FSR reading                                    |
+// | noise.seed                   | –         | 1         | seed of the noise generator (reset() re-seeds it)              |
+// | fsr.saturation               | N         | 25        | per-sensor range (ALD-FSR14: 0–25 N); ≤ 0 disables            |
+// | contact.friction             | –         | 1.0       | sliding friction coefficient sole/floor (carpet-like)          |
+// | contact.timeconst            | s         | 0.02      | MuJoCo contact solref time constant; ≥ 2·physics_dt so MuJoCo never clamps it (keeps results independent of the step) |
+// | contact.dampratio            | –         | 1.0       | MuJoCo contact solref damping ratio                            |
+// | contact.threshold            | N         | 1.0       | ground truth: a foot is "in contact" above this normal force   |
+// | robot.settle_time            | s         | 1.0       | reset() holds the pose this long before time 0 (servo sag and contact settle) |
+// | robot.fall_tilt              | rad       | 0.8       | ground truth "fallen": torso z-axis tilted more than this (≈ 46°), or any non-sole geom touches the floor |
+//
+// Servo groups (kp, kd, torque_max, damping, armature, frictionloss). torque_max = URDF5 effort limits
+// (nao-facts §6); kp 80 on the legs because soft gains (kp ≈ 21) let a fixed pose creep after a rock
+// and kp 40–100 holds (mujoco-2.2-on-debian.md); kd + damping give ζ ≈ 0.16 on the loaded knee, friction
+// loss and the contacts damp the rest.
+//
+// | group      | joints                              | kp | kd   | torque_max | damping | armature | frictionloss |
+// |------------|-------------------------------------|----|------|------------|---------|----------|--------------|
+// | head       | HeadYaw, HeadPitch                  | 10 | 0.05 | 1.54       | 0.05    | 0.001    | 0.01         |
+// | shoulder   | L/RShoulderPitch, L/RShoulderRoll   | 20 | 0.1  | 1.33       | 0.05    | 0.001    | 0.01         |
+// | elbow      | L/RElbowYaw, L/RElbowRoll           | 10 | 0.05 | 1.53       | 0.05    | 0.001    | 0.01         |
+// | wrist      | L/RWristYaw                         | 2  | 0.01 | 0.4075     | 0.01    | 0.0005   | 0.002        |
+// | hand       | L/RHand                             | 1  | 0.01 | 0.292      | 0.01    | 0.0005   | 0.002        |
+// | leg_roll   | HipYawPitch, L/RHipRoll, L/RAnkleRoll | 80 | 0.3 | 3.348     | 0.2     | 0.0035   | 0.03         |
+// | leg_pitch  | L/RHipPitch, L/RKneePitch, L/RAnklePitch | 80 | 0.3 | 3.023  | 0.2     | 0.0015   | 0.03         |
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+namespace naowalk::sim {
+
+/// One motor type's servo and drive-train model.
+struct ServoGroup {
+  double kp = 80.0;            ///< N·m/rad
+  double kd = 0.3;             ///< N·m·s/rad
+  double torque_max = 3.0;     ///< N·m at Stiffness 1
+  double damping = 0.2;        ///< N·m·s/rad, passive
+  double armature = 0.002;     ///< kg·m²
+  double frictionloss = 0.03;  ///< N·m
+};
+
+struct SimParameters {
+  // timing
+  double physics_dt = 0.001;
+  double control_period = 0.01;
+  int delay_cycles = 4;
+  int sensor_delay_cycles = 1;
+  // servos
+  ServoGroup head{10.0, 0.05, 1.54, 0.05, 0.001, 0.01};
+  ServoGroup shoulder{20.0, 0.1, 1.33, 0.05, 0.001, 0.01};
+  ServoGroup elbow{10.0, 0.05, 1.53, 0.05, 0.001, 0.01};
+  ServoGroup wrist{2.0, 0.01, 0.4075, 0.01, 0.0005, 0.002};
+  ServoGroup hand{1.0, 0.01, 0.292, 0.01, 0.0005, 0.002};
+  ServoGroup leg_roll{80.0, 0.3, 3.348, 0.2, 0.0035, 0.03};
+  ServoGroup leg_pitch{80.0, 0.3, 3.023, 0.2, 0.0015, 0.03};
+  // sensor noise
+  double gyro_noise = 0.005;
+  double accelerometer_noise = 0.05;
+  double angles_noise = 0.002;
+  double encoder_noise = 0.0;
+  double encoder_resolution = 0.0015339808;
+  double fsr_noise = 0.02;
+  std::uint64_t seed = 1;
+  // FSR
+  double fsr_saturation = 25.0;
+  // contact
+  double friction = 1.0;
+  double contact_timeconst = 0.02;
+  double contact_dampratio = 1.0;
+  double contact_threshold = 1.0;
+  // robot
+  double settle_time = 1.0;
+  double fall_tilt = 0.8;
+
+  /// Same parameters without any sensor noise or quantisation (for tests that compare exact values).
+  SimParameters noiseless() const;
+};
+
+/// Throw std::invalid_argument naming the first parameter outside its limit.
+void validate(const SimParameters& p);
+
+/// Parse the ini format of sim_parameters.ini. Keys not present keep their struct default; an unknown
+/// section or key throws std::invalid_argument (a typo must not silently fall back to a default).
+SimParameters parseSimParameters(std::istream& in);
+/// Load and validate an ini file; throws std::invalid_argument (message names the file) if unreadable.
+SimParameters loadSimParameters(const std::string& path);
+
+/// The installed/default parameter file: $NAOWALK_SIM_PARAMETERS if set, else the build-time path.
+std::string defaultParametersPath();
+
+}  // namespace naowalk::sim

@@ -1,0 +1,536 @@
+#include "naowalk/sim/sim_robot.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#ifndef NAOWALK_SIM_MODEL_PATH
+#define NAOWALK_SIM_MODEL_PATH "nao.xml"
+#endif
+
+namespace naowalk::sim {
+namespace {
+
+// The XML compiler is not documented as re-entrant; loading is rare, so serialise it.
+std::mutex& loadMutex() {
+  static std::mutex m;
+  return m;
+}
+
+Eigen::Isometry3d poseFrom(const mjtNum* pos, const mjtNum* mat) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = mat[3 * r + c];  // MuJoCo: row-major
+  T.linear() = R;
+  T.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+  return T;
+}
+
+int requireId(const mjModel* m, int type, const char* name) {
+  const int id = mj_name2id(m, type, name);
+  if (id < 0) throw std::runtime_error(std::string("SimRobot: model lacks \"") + name + "\"");
+  return id;
+}
+
+const ServoGroup& groupOf(const SimParameters& p, Joint j) {
+  switch (j) {
+    case Joint::HeadYaw:
+    case Joint::HeadPitch: return p.head;
+    case Joint::LShoulderPitch:
+    case Joint::LShoulderRoll:
+    case Joint::RShoulderPitch:
+    case Joint::RShoulderRoll: return p.shoulder;
+    case Joint::LElbowYaw:
+    case Joint::LElbowRoll:
+    case Joint::RElbowYaw:
+    case Joint::RElbowRoll: return p.elbow;
+    case Joint::LWristYaw:
+    case Joint::RWristYaw: return p.wrist;
+    case Joint::LHand:
+    case Joint::RHand: return p.hand;
+    case Joint::LHipYawPitch:
+    case Joint::LHipRoll:
+    case Joint::LAnkleRoll:
+    case Joint::RHipRoll:
+    case Joint::RAnkleRoll: return p.leg_roll;
+    case Joint::LHipPitch:
+    case Joint::LKneePitch:
+    case Joint::LAnklePitch:
+    case Joint::RHipPitch:
+    case Joint::RKneePitch:
+    case Joint::RAnklePitch: return p.leg_pitch;
+  }
+  return p.leg_pitch;
+}
+
+// FSR positions in the sole frame [m] (nao-facts §3.2): FL, FR, RL, RR per foot.
+constexpr double kFsr[2][4][2] = {
+    {{0.07025, 0.0299}, {0.07025, -0.0231}, {-0.03025, 0.0299}, {-0.02965, -0.0191}},
+    {{0.07025, 0.0231}, {0.07025, -0.0299}, {-0.03025, 0.0191}, {-0.02965, -0.0299}},
+};
+
+}  // namespace
+
+std::string SimRobot::defaultModelPath() {
+  const char* env = std::getenv("NAOWALK_SIM_MODEL");
+  return env && *env ? std::string(env) : std::string(NAOWALK_SIM_MODEL_PATH);
+}
+
+SimRobot::SimRobot(const SimParameters& p, const std::string& model_path) : params_(p) {
+  validate(params_);
+  char error[1000] = "";
+  {
+    std::lock_guard<std::mutex> lock(loadMutex());
+    model_ = mj_loadXML(model_path.c_str(), nullptr, error, sizeof(error));
+  }
+  if (!model_) throw std::runtime_error("SimRobot: cannot load model \"" + model_path + "\": " + error);
+  data_ = mj_makeData(model_);
+  if (!data_) {
+    mj_deleteModel(model_);
+    throw std::runtime_error("SimRobot: mj_makeData failed");
+  }
+  try {
+    applyParameters();
+  } catch (...) {
+    mj_deleteData(data_);
+    mj_deleteModel(model_);
+    throw;
+  }
+  reset(defaultStandingPose());
+}
+
+SimRobot::~SimRobot() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+void SimRobot::applyParameters() {
+  mjModel* m = model_;
+  m->opt.timestep = params_.physics_dt;
+  m->opt.integrator = mjINT_EULER;  // implicit joint damping; mj_step1/mj_step2 need Euler
+  steps_per_period_ = static_cast<int>(std::lround(params_.control_period / params_.physics_dt));
+  command_delay_ = params_.delay_cycles - 1 - params_.sensor_delay_cycles;
+
+  if (m->nu != static_cast<int>(kJointCount))
+    throw std::runtime_error("SimRobot: model must have 25 actuators in LoLA order");
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    const Joint j = static_cast<Joint>(i);
+    const int jid = requireId(m, mjOBJ_JOINT, jointName(j));
+    const int aid = requireId(m, mjOBJ_ACTUATOR, jointName(j));
+    const bool shared_hip = j == Joint::LHipYawPitch;  // drives the hip_yaw_pitch_motor tendon
+    const int trn_type = shared_hip ? mjTRN_TENDON : mjTRN_JOINT;
+    const int trn_id = shared_hip ? requireId(m, mjOBJ_TENDON, "hip_yaw_pitch_motor") : jid;
+    if (aid != static_cast<int>(i) || m->actuator_trntype[aid] != trn_type || m->actuator_trnid[2 * aid] != trn_id)
+      throw std::runtime_error(std::string("SimRobot: actuator order differs from LoLA at ") + jointName(j));
+    qpos_adr_[i] = m->jnt_qposadr[jid];
+    dof_adr_[i] = m->jnt_dofadr[jid];
+    servo_[i] = &groupOf(params_, j);
+    const ServoGroup& g = *servo_[i];
+    m->dof_damping[dof_adr_[i]] = g.damping;
+    m->dof_armature[dof_adr_[i]] = g.armature;
+    m->dof_frictionloss[dof_adr_[i]] = g.frictionloss;
+  }
+  // The second half of the shared hip motor has the same drive train, driven through the equality.
+  const int rhyp = requireId(m, mjOBJ_JOINT, "RHipYawPitch");
+  r_hyp_qpos_ = m->jnt_qposadr[rhyp];
+  const int rdof = m->jnt_dofadr[rhyp];
+  m->dof_damping[rdof] = params_.leg_roll.damping;
+  m->dof_armature[rdof] = params_.leg_roll.armature;
+  m->dof_frictionloss[rdof] = params_.leg_roll.frictionloss;
+
+  // Stiff coupling (error ~1 mrad under asymmetric load); never below 2 steps, where MuJoCo would
+  // clamp it and make the result depend on the step.
+  const int eq = requireId(m, mjOBJ_EQUALITY, "hip_yaw_pitch_coupling");
+  m->eq_solref[mjNREF * eq + 0] = std::max(0.005, 2.0 * params_.physics_dt);
+  m->eq_solref[mjNREF * eq + 1] = 1.0;
+
+  torso_body_ = requireId(m, mjOBJ_BODY, "torso");
+  floor_geom_ = requireId(m, mjOBJ_GEOM, "floor");
+  sole_geom_ = {requireId(m, mjOBJ_GEOM, "l_sole_box"), requireId(m, mjOBJ_GEOM, "r_sole_box")};
+  sole_site_ = {requireId(m, mjOBJ_SITE, "l_sole"), requireId(m, mjOBJ_SITE, "r_sole")};
+  gyro_adr_ = m->sensor_adr[requireId(m, mjOBJ_SENSOR, "gyro")];
+  accel_adr_ = m->sensor_adr[requireId(m, mjOBJ_SENSOR, "accelerometer")];
+
+  for (int g = 0; g < m->ngeom; ++g) {
+    m->geom_solref[mjNREF * g + 0] = params_.contact_timeconst;
+    m->geom_solref[mjNREF * g + 1] = params_.contact_dampratio;
+    m->geom_friction[3 * g] = params_.friction;
+  }
+  for (int f = 0; f < 2; ++f) {
+    fsr_box_[f][0] = kFsr[f][0][0];                          // front x
+    fsr_box_[f][1] = 0.5 * (kFsr[f][2][0] + kFsr[f][3][0]);  // rear x
+    fsr_box_[f][2] = 0.5 * (kFsr[f][0][1] + kFsr[f][2][1]);  // left y
+    fsr_box_[f][3] = 0.5 * (kFsr[f][1][1] + kFsr[f][3][1]);  // right y
+  }
+  total_mass_ = 0.0;
+  for (int b = 1; b < m->nbody; ++b) total_mass_ += m->body_mass[b];
+}
+
+void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
+  if (!std::isfinite(initial_roll) || std::fabs(initial_roll) > 1.0)
+    throw std::invalid_argument("SimRobot::reset: initial_roll must be finite and |initial_roll| <= 1 rad");
+  mjModel* m = model_;
+  mjData* d = data_;
+  JointArray pose = pose_in;
+  for (std::size_t i = 0; i < kJointCount; ++i)
+    if (!std::isfinite(pose[i]))
+      throw std::invalid_argument(std::string("SimRobot::reset: pose of ") + jointName(static_cast<Joint>(i)) +
+                                  " is not finite");
+  clampToLimits(pose);
+
+  mj_resetData(m, d);
+  for (std::size_t i = 0; i < kJointCount; ++i) d->qpos[qpos_adr_[i]] = pose[i];
+  d->qpos[r_hyp_qpos_] = pose[index(Joint::LHipYawPitch)];
+  d->qpos[0] = d->qpos[1] = 0.0;
+  d->qpos[2] = 0.5;
+  d->qpos[3] = 1.0;
+  d->qpos[4] = d->qpos[5] = d->qpos[6] = 0.0;
+  mj_kinematics(m, d);
+
+  // Level the soles: torso orientation = inverse of the mean sole orientation seen from the torso.
+  const Eigen::Quaterniond ql(poseFrom(d->site_xpos + 3 * sole_site_[0], d->site_xmat + 9 * sole_site_[0]).linear());
+  const Eigen::Quaterniond qr(poseFrom(d->site_xpos + 3 * sole_site_[1], d->site_xmat + 9 * sole_site_[1]).linear());
+  Eigen::Quaterniond q_torso = ql.slerp(0.5, qr).inverse().normalized();
+  Eigen::Vector3d p_torso(0.0, 0.0, 0.5);
+  auto setRoot = [&](const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+    d->qpos[0] = p.x();
+    d->qpos[1] = p.y();
+    d->qpos[2] = p.z();
+    d->qpos[3] = q.w();
+    d->qpos[4] = q.x();
+    d->qpos[5] = q.y();
+    d->qpos[6] = q.z();
+    mj_kinematics(m, d);
+  };
+  setRoot(p_torso, q_torso);
+
+  // Corners of a sole box in world coordinates.
+  auto corners = [&](int foot, Eigen::Vector3d out[8]) {
+    const int g = sole_geom_[foot];
+    const Eigen::Isometry3d T = poseFrom(d->geom_xpos + 3 * g, d->geom_xmat + 9 * g);
+    const mjtNum* s = m->geom_size + 3 * g;
+    for (int k = 0; k < 8; ++k)
+      out[k] = T * Eigen::Vector3d((k & 1 ? 1 : -1) * s[0], (k & 2 ? 1 : -1) * s[1], (k & 4 ? 1 : -1) * s[2]);
+  };
+  // Centre the feet on the world origin.
+  const Eigen::Vector3d mid = 0.5 * (Eigen::Vector3d(d->site_xpos + 3 * sole_site_[0]) +
+                                     Eigen::Vector3d(d->site_xpos + 3 * sole_site_[1]));
+  p_torso.x() -= mid.x();
+  p_torso.y() -= mid.y();
+  setRoot(p_torso, q_torso);
+
+  if (initial_roll != 0.0) {
+    // Pivot about the outer bottom edge of the sole the robot tilts onto.
+    const int foot = initial_roll > 0.0 ? 1 : 0;
+    Eigen::Vector3d c[8];
+    corners(foot, c);
+    Eigen::Vector3d pivot = c[0];
+    for (const auto& v : c) {
+      const bool further = foot == 1 ? v.y() < pivot.y() - 1e-12 : v.y() > pivot.y() + 1e-12;
+      if (further || (std::fabs(v.y() - pivot.y()) <= 1e-12 && v.z() < pivot.z())) pivot = v;
+    }
+    const Eigen::AngleAxisd rx(initial_roll, Eigen::Vector3d::UnitX());
+    p_torso = pivot + rx * (p_torso - pivot);
+    q_torso = (Eigen::Quaterniond(rx) * q_torso).normalized();
+    setRoot(p_torso, q_torso);
+  }
+  // Lowest sole corner exactly on the floor.
+  double zmin = 1e9;
+  for (int f = 0; f < 2; ++f) {
+    Eigen::Vector3d c[8];
+    corners(f, c);
+    for (const auto& v : c) zmin = std::min(zmin, v.z());
+  }
+  p_torso.z() -= zmin;
+  setRoot(p_torso, q_torso);
+  mj_forward(m, d);
+
+  Command hold;
+  hold.position = pose;
+  hold.stiffness.fill(1.0);
+  pending_ = hold;
+  commands_.fill(hold);
+  command_head_ = 0;
+  push_count_ = 0;
+  fallen_ = false;
+  warning_ = false;
+
+  if (initial_roll == 0.0 && params_.settle_time > 0.0) {
+    const int periods = static_cast<int>(std::ceil(params_.settle_time / params_.control_period - 1e-9));
+    for (int k = 0; k < periods; ++k) physicsPeriod(hold, true);
+    d->time = 0.0;
+    mj_forward(m, d);
+    mj_subtreeVel(m, d);
+  }
+  rng_.seed(params_.seed);
+  normal_.reset();
+  RawSensors s;
+  sample(s);
+  samples_.fill(s);
+  sample_head_ = 0;
+  fallen_ = false;
+  warning_ = false;
+}
+
+void SimRobot::setCommand(const JointArray& position, const JointArray& stiffness) noexcept {
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    const JointLimit& lim = jointLimit(static_cast<Joint>(i));
+    if (std::isfinite(position[i])) pending_.position[i] = std::clamp(position[i], lim.min, lim.max);
+    pending_.stiffness[i] = std::isfinite(stiffness[i]) ? std::clamp(stiffness[i], 0.0, 1.0) : 0.0;
+  }
+}
+
+bool SimRobot::push(const Push& p) noexcept {
+  if (push_count_ >= kMaxPushes) return false;
+  if (!p.force.allFinite() || !p.point.allFinite() || !std::isfinite(p.start) || !std::isfinite(p.duration) ||
+      p.duration <= 0.0)
+    return false;
+  pushes_[push_count_++] = p;
+  return true;
+}
+
+bool SimRobot::push(const Eigen::Vector3d& force, double height, double start, double duration) noexcept {
+  Push p;
+  p.force = force;
+  p.point = Eigen::Vector3d(0.0, 0.0, std::isfinite(height) ? height : 0.0);
+  p.start = start;
+  p.duration = duration;
+  return push(p);
+}
+
+void SimRobot::physicsPeriod(const Command& applied, bool forwarded) noexcept {
+  mjModel* m = model_;
+  mjData* d = data_;
+  // Sensors are read once per period: skip them (and the accelerometer's post-constraint pass)
+  // in the intermediate steps; the final mj_forward computes them for the sampled state.
+  m->opt.disableflags |= mjDSBL_SENSOR;
+  const double half_step = 0.5 * params_.physics_dt;
+  for (int step = 0; step < steps_per_period_; ++step) {
+    // After mj_forward (reset / end of the previous period) the position and velocity stages are
+    // current, so the first step can go straight to mj_step2.
+    if (step > 0 || !forwarded) mj_step1(m, d);
+    for (std::size_t i = 0; i < kJointCount; ++i) {
+      const ServoGroup& g = *servo_[i];
+      const double q = d->qpos[qpos_adr_[i]];
+      const double qd = d->qvel[dof_adr_[i]];
+      const double limit = applied.stiffness[i] * g.torque_max;
+      const double tau = g.kp * (applied.position[i] - q) - g.kd * qd;
+      d->ctrl[i] = std::clamp(tau, -limit, limit);
+    }
+    mju_zero(d->qfrc_applied, m->nv);
+    // A push is active in the steps whose start time lies in [start, start + duration): the
+    // impulse is force × duration exactly when start and duration are multiples of physics_dt.
+    for (int k = 0; k < push_count_; ++k) {
+      const Push& p = pushes_[k];
+      if (d->time + half_step >= p.start && d->time + half_step < p.start + p.duration) {
+        const Eigen::Isometry3d T = poseFrom(d->xpos + 3 * torso_body_, d->xmat + 9 * torso_body_);
+        const Eigen::Vector3d point = T * p.point;
+        const mjtNum torque[3] = {0.0, 0.0, 0.0};
+        mj_applyFT(m, d, p.force.data(), torque, point.data(), torso_body_, d->qfrc_applied);
+      }
+    }
+    mj_step2(m, d);
+    if (d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQPOS].number > 0 ||
+        d->warning[mjWARN_BADQVEL].number > 0)
+      warning_ = true;
+  }
+  m->opt.disableflags &= ~mjDSBL_SENSOR;
+  mj_forward(m, d);
+  mj_subtreeVel(m, d);
+}
+
+void SimRobot::stepControlPeriod() noexcept {
+  command_head_ = (command_head_ + 1) % (kMaxDelay + 1);
+  commands_[command_head_] = pending_;
+  const int applied_index = (command_head_ - command_delay_ + (kMaxDelay + 1)) % (kMaxDelay + 1);
+  physicsPeriod(commands_[applied_index], true);
+  sample_head_ = (sample_head_ + 1) % (kMaxDelay + 1);
+  RawSensors& s = samples_[sample_head_];
+  sample(s);  // includes the stiffness in force (the applied command's)
+  updateFallen();
+}
+
+const RawSensors& SimRobot::sensors() const noexcept {
+  const int i = (sample_head_ - params_.sensor_delay_cycles + (kMaxDelay + 1)) % (kMaxDelay + 1);
+  return samples_[i];
+}
+
+double SimRobot::time() const noexcept { return data_->time; }
+
+double SimRobot::gauss(double sd) noexcept { return sd > 0.0 ? sd * normal_(rng_) : 0.0; }
+
+void SimRobot::footForces(int foot, double& normal, Eigen::Vector2d& cop) const noexcept {
+  const mjModel* m = model_;
+  const mjData* d = data_;
+  const Eigen::Isometry3d sole =
+      poseFrom(d->site_xpos + 3 * sole_site_[foot], d->site_xmat + 9 * sole_site_[foot]);
+  const Eigen::Vector3d z = sole.linear().col(2);
+  normal = 0.0;
+  Eigen::Vector2d moment = Eigen::Vector2d::Zero();
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool g1 = c.geom1 == sole_geom_[foot], g2 = c.geom2 == sole_geom_[foot];
+    const bool floor = c.geom1 == floor_geom_ || c.geom2 == floor_geom_;
+    if (!(g1 || g2) || !floor) continue;
+    mjtNum f[6];
+    mj_contactForce(m, d, i, f);
+    // Contact frame rows: normal (from geom1 to geom2), two tangents; the force acts on geom2.
+    Eigen::Vector3d F = f[0] * Eigen::Vector3d(c.frame[0], c.frame[1], c.frame[2]) +
+                        f[1] * Eigen::Vector3d(c.frame[3], c.frame[4], c.frame[5]) +
+                        f[2] * Eigen::Vector3d(c.frame[6], c.frame[7], c.frame[8]);
+    if (g1) F = -F;
+    const double fn = F.dot(z);
+    if (!(fn > 0.0)) continue;
+    const Eigen::Vector3d local = sole.inverse() * Eigen::Vector3d(c.pos[0], c.pos[1], c.pos[2]);
+    normal += fn;
+    moment += fn * local.head<2>();
+  }
+  cop = normal > 1e-9 ? Eigen::Vector2d(moment / normal) : Eigen::Vector2d::Zero();
+}
+
+void SimRobot::sample(RawSensors& s) noexcept {
+  const mjModel* m = model_;
+  const mjData* d = data_;
+  (void)m;
+  s.time = d->time;
+  const Eigen::Matrix3d R = poseFrom(d->xpos + 3 * torso_body_, d->xmat + 9 * torso_body_).linear();
+  for (int k = 0; k < 3; ++k) {
+    // MuJoCo's accelerometer measures proper acceleration (+g up at rest); LoLA reports the
+    // gravity direction (z ≈ −9.81 upright, nao-facts §4), i.e. its negative.
+    s.accelerometer[k] = static_cast<float>(-d->sensordata[accel_adr_ + k] + gauss(params_.accelerometer_noise));
+    s.gyroscope[k] = static_cast<float>(d->sensordata[gyro_adr_ + k] + gauss(params_.gyro_noise));
+  }
+  // IMU-board angles: roll and pitch of the torso (AngleY > 0 leaning forward).
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const double pitch = std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2)));
+  s.angles[0] = static_cast<float>(roll + gauss(params_.angles_noise));
+  s.angles[1] = static_cast<float>(pitch + gauss(params_.angles_noise));
+  const double res = params_.encoder_resolution;
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    double q = d->qpos[qpos_adr_[i]] + gauss(params_.encoder_noise);
+    if (res > 0.0) q = res * std::round(q / res);
+    s.position[i] = q;
+  }
+  s.stiffness = commands_[(command_head_ - command_delay_ + (kMaxDelay + 1)) % (kMaxDelay + 1)].stiffness;
+  const double sat = params_.fsr_saturation > 0.0 ? params_.fsr_saturation / kGravity : 1e9;
+  for (int f = 0; f < 2; ++f) {
+    double n = 0.0;
+    Eigen::Vector2d cop;
+    footForces(f, n, cop);
+    const auto& b = fsr_box_[f];
+    // Bilinear split onto the FSR rectangle: the four readings sum to the normal force and their
+    // weighted position is the centre of pressure (clamped to the rectangle when the CoP is outside).
+    const double u = std::clamp((cop.x() - b[1]) / (b[0] - b[1]), 0.0, 1.0);
+    const double v = std::clamp((cop.y() - b[3]) / (b[2] - b[3]), 0.0, 1.0);
+    const double w[4] = {u * v, u * (1.0 - v), (1.0 - u) * v, (1.0 - u) * (1.0 - v)};
+    for (int k = 0; k < 4; ++k) {
+      const double kg = n * w[k] / kGravity + gauss(params_.fsr_noise);
+      s.fsr[4 * f + k] = static_cast<float>(std::clamp(kg, 0.0, sat));
+    }
+  }
+}
+
+bool SimRobot::nonSoleFloorContact() const noexcept {
+  const mjData* d = data_;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const int other = c.geom1 == floor_geom_ ? c.geom2 : (c.geom2 == floor_geom_ ? c.geom1 : -1);
+    if (other >= 0 && other != sole_geom_[0] && other != sole_geom_[1]) return true;
+  }
+  return false;
+}
+
+void SimRobot::updateFallen() noexcept {
+  const double zz = data_->xmat[9 * torso_body_ + 8];  // torso z-axis · world z
+  if (std::acos(std::clamp(zz, -1.0, 1.0)) > params_.fall_tilt || nonSoleFloorContact() || warning_)
+    fallen_ = true;
+}
+
+GroundTruth SimRobot::truth() const noexcept {
+  const mjModel* m = model_;
+  const mjData* d = data_;
+  GroundTruth t;
+  t.time = d->time;
+  t.torso = poseFrom(d->xpos + 3 * torso_body_, d->xmat + 9 * torso_body_);
+  t.torso_velocity = Eigen::Vector3d(d->qvel[0], d->qvel[1], d->qvel[2]);  // free joint: world linear
+  // Free joint angular velocity is in the body frame in MuJoCo.
+  t.torso_angular_velocity = t.torso.linear() * Eigen::Vector3d(d->qvel[3], d->qvel[4], d->qvel[5]);
+  t.com = Eigen::Vector3d(d->subtree_com + 3 * torso_body_);
+  t.com_velocity = Eigen::Vector3d(d->subtree_linvel + 3 * torso_body_);
+  t.torso_tilt = std::acos(std::clamp(t.torso.linear()(2, 2), -1.0, 1.0));
+  for (int f = 0; f < 2; ++f) {
+    t.sole[f] = poseFrom(d->site_xpos + 3 * sole_site_[f], d->site_xmat + 9 * sole_site_[f]);
+    const Eigen::Matrix3d& R = t.sole[f].linear();
+    t.sole_roll[f] = std::atan2(R(2, 1), R(2, 2));
+    t.sole_pitch[f] = std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2)));
+  }
+  double fz_total = 0.0;
+  Eigen::Vector2d moment = Eigen::Vector2d::Zero();
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool floor1 = c.geom1 == floor_geom_, floor2 = c.geom2 == floor_geom_;
+    if (floor1 == floor2) continue;  // not a robot–floor contact
+    const int geom = floor1 ? c.geom2 : c.geom1;
+    mjtNum f[6];
+    mj_contactForce(m, d, i, f);
+    Eigen::Vector3d F = f[0] * Eigen::Vector3d(c.frame[0], c.frame[1], c.frame[2]) +
+                        f[1] * Eigen::Vector3d(c.frame[3], c.frame[4], c.frame[5]) +
+                        f[2] * Eigen::Vector3d(c.frame[6], c.frame[7], c.frame[8]);
+    if (!floor1) F = -F;  // force on the robot geom
+    const int foot = geom == sole_geom_[0] ? 0 : (geom == sole_geom_[1] ? 1 : -1);
+    const double fz = std::max(0.0, F.z());
+    if (foot >= 0) t.foot_force[foot] += fz;
+    fz_total += fz;
+    moment += fz * Eigen::Vector2d(c.pos[0], c.pos[1]);
+    if (t.contact_count < kMaxTruthContacts) {
+      ContactPoint& cp = t.contacts[t.contact_count++];
+      cp.position = Eigen::Vector3d(c.pos[0], c.pos[1], c.pos[2]);
+      cp.normal_force = fz;
+      cp.foot = foot;
+    }
+  }
+  t.zmp = fz_total > 1e-6 ? Eigen::Vector2d(moment / fz_total) : Eigen::Vector2d(t.com.head<2>());
+  for (int f = 0; f < 2; ++f) t.foot_contact[f] = t.foot_force[f] > params_.contact_threshold;
+  t.fallen = fallen_;
+  t.physics_warning = warning_;
+  return t;
+}
+
+Eigen::Isometry3d SimRobot::bodyPose(const std::string& name) const {
+  const int id = mj_name2id(model_, mjOBJ_BODY, name.c_str());
+  if (id < 0) throw std::invalid_argument("SimRobot::bodyPose: no body \"" + name + "\"");
+  return poseFrom(data_->xpos + 3 * id, data_->xmat + 9 * id);
+}
+
+Eigen::Isometry3d SimRobot::sitePose(const std::string& name) const {
+  const int id = mj_name2id(model_, mjOBJ_SITE, name.c_str());
+  if (id < 0) throw std::invalid_argument("SimRobot::sitePose: no site \"" + name + "\"");
+  return poseFrom(data_->site_xpos + 3 * id, data_->site_xmat + 9 * id);
+}
+
+JointArray defaultStandingPose() {
+  JointArray q{};
+  auto set = [&q](Joint j, double v) { q[index(j)] = v; };
+  // Legs: hip −0.5, knee +1.0, ankle −0.5 rad keeps the soles parallel to the torso (pitch sum 0).
+  for (Joint j : {Joint::LHipPitch, Joint::RHipPitch, Joint::LAnklePitch, Joint::RAnklePitch}) set(j, -0.5);
+  set(Joint::LKneePitch, 1.0);
+  set(Joint::RKneePitch, 1.0);
+  // Arms hanging at the sides, elbows slightly bent, clear of the legs.
+  set(Joint::LShoulderPitch, 1.5);
+  set(Joint::RShoulderPitch, 1.5);
+  set(Joint::LShoulderRoll, 0.15);
+  set(Joint::RShoulderRoll, -0.15);
+  set(Joint::LElbowYaw, -1.2);
+  set(Joint::RElbowYaw, 1.2);
+  set(Joint::LElbowRoll, -0.4);
+  set(Joint::RElbowRoll, 0.4);
+  return q;
+}
+
+}  // namespace naowalk::sim
