@@ -27,6 +27,28 @@ PreviewMpc::Parameters mpcParameters(const WalkingEngine::Parameters& p) {
   return m;
 }
 
+// The estimator, the phase-space bounds and the LIPM of the timing rule share the engine's T and h.
+StateEstimator::Parameters estimatorParameters(const WalkingEngine::Parameters& p) {
+  StateEstimator::Parameters e = p.estimator;
+  e.cycle_time = p.cycle_time;
+  return e;
+}
+AngularVelocityController::Parameters avcParameters(const WalkingEngine::Parameters& p) {
+  AngularVelocityController::Parameters a = p.avc;
+  a.bounds.com_height = p.com_height;
+  a.bounds.gravity = p.mpc.gravity;
+  return a;
+}
+StepTimingController::Parameters timingParameters(const WalkingEngine::Parameters& p) {
+  StepTimingController::Parameters t = p.timing;
+  t.com_height = p.com_height;
+  t.gravity = p.mpc.gravity;
+  return t;
+}
+
+bool usesAvc(BalanceMode m) { return m == BalanceMode::AngularVelocity || m == BalanceMode::Both; }
+bool usesTiming(BalanceMode m) { return m == BalanceMode::StepTiming || m == BalanceMode::Both; }
+
 const WalkingEngine::Parameters& validated(const WalkingEngine::Parameters& p) {
   require(finite(p.cycle_time) && p.cycle_time > 0.0 && p.cycle_time <= 0.1,
           "cycle_time must be in (0, 0.1] s, got " + std::to_string(p.cycle_time));
@@ -38,6 +60,9 @@ const WalkingEngine::Parameters& validated(const WalkingEngine::Parameters& p) {
           "leg_stiffness must be in [0, 1], got " + std::to_string(p.leg_stiffness));
   require(finite(p.arm_stiffness) && p.arm_stiffness >= 0.0 && p.arm_stiffness <= 1.0,
           "arm_stiffness must be in [0, 1], got " + std::to_string(p.arm_stiffness));
+  require(p.target_energy_source >= 0 && p.target_energy_source <= 2,
+          "target_energy_source must be 0 (parameter), 1 (model) or 2 (model, then measured), got " +
+              std::to_string(p.target_energy_source));
   require(p.com_placement_iterations >= 1 && p.com_placement_iterations <= 20,
           "com_placement_iterations must be in [1, 20], got " +
               std::to_string(p.com_placement_iterations));
@@ -91,6 +116,9 @@ WalkingEngine::WalkingEngine(const Parameters& p)
       zmp_(params_.zmp),
       swing_(params_.swing),
       kinematics_(params_.kinematics),
+      estimator_(estimatorParameters(params_)),
+      avc_(avcParameters(params_)),
+      timing_(timingParameters(params_)),
       balance_(params_.balance),
       ref_x_(static_cast<std::size_t>(mpc_x_.horizon())),
       ref_y_(static_cast<std::size_t>(mpc_y_.horizon())) {
@@ -99,6 +127,12 @@ WalkingEngine::WalkingEngine(const Parameters& p)
   // The upper body does not move relative to the torso, so its mass moment is computed once; the
   // torso placement then only recomputes the legs (centerOfMass = (upper + legs) / M).
   upper_body_moment_ = massMoment(arm_pose_, Link::Torso, Link::RWrist);
+  // E_t (NOTES §3): the rule must be silent in undisturbed walking, so the target is the gait's own
+  // exchange energy — first that of the ideal cart-table gait, later (source 2) the robot's measured one.
+  model_target_energy_ = modelTargetEnergy();
+  TargetEnergyCalibrator::Parameters cal = params_.calibration;
+  cal.fallback = params_.target_energy_source == 0 ? params_.timing.target_energy : model_target_energy_;
+  calibrator_ = TargetEnergyCalibrator(cal);
   reset();
   // The standing pose is part of the engine's contract (the module ramps into it): it must be reachable.
   require(!telemetry_.ik_unreachable,
@@ -116,6 +150,11 @@ void WalkingEngine::reset() noexcept {
   last_request_ = WalkRequest::stand();
   com_offset_torso_.setZero();
   telemetry_ = Telemetry{};
+  estimator_.reset();
+  avc_.reset(state_y_);
+  calibrator_.reset();
+  timing_.setTargetEnergy(calibrator_.target());
+  calibrated_step_begin_ = -1.0;
 
   JointArray q = arm_pose_;
   const FeetPose feet = feetAt(0.0);
@@ -160,6 +199,87 @@ WalkingEngine::FeetPose WalkingEngine::feetAt(double t) const noexcept {
   return step.support == Support::Left ? FeetPose{stance, swing} : FeetPose{swing, stance};
 }
 
+double WalkingEngine::modelTargetEnergy() const {
+  // Walk on the spot with the ideal cart-table model for a few steps and record E_sw (Eq. 14) at each
+  // exchange, exactly as the online calibration does with the measured CoM (construction only: allocates).
+  FootstepPlanner planner(params_.planner);
+  const double half = 0.5 * params_.planner.foot_separation;
+  planner.reset(0.0, Pose2{0.0, half, 0.0}, Pose2{0.0, -half, 0.0});
+  planner.setRequest(WalkRequest::walkOnSpot());
+  const double T = params_.cycle_time;
+  const std::size_t N = ref_x_.size();
+  std::vector<double> rx(N), ry(N);
+  Eigen::Vector3d y = Eigen::Vector3d::Zero();
+  TargetEnergyCalibrator cal(params_.calibration);
+  double last_begin = -1.0;
+  for (int k = 0; k < 1500 && !cal.calibrated(); ++k) {
+    const double t = k * T;
+    planner.update(t, t + static_cast<double>(N + 1) * T);
+    zmp_.fill(planner.plan(), t, T, N, rx.data(), ry.data());
+    y = mpc_y_.advance(y, mpc_y_.jerk(y, ry.data()));
+    const StepPlan& plan = planner.plan();
+    const Step& st = plan[plan.indexAt(t + T)];
+    if (st.support == Support::Double || st.t_end - (t + T) > T + 1e-9 || st.t_begin == last_begin) continue;
+    last_begin = st.t_begin;
+    const Pose2 sup = st.supportFoot();
+    cal.addExchange(StepTimingController::orbitalEnergy(y.x() - sup.y, y.y(), st.swing_target.y - sup.y,
+                                                        timing_.k()));
+  }
+  return cal.calibrated() ? cal.target() : params_.timing.target_energy;
+}
+
+Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, double t) noexcept {
+  // Which foot the sole angle and the measured CoM refer to: the support foot; while standing, the foot
+  // the commanded CoM is closer to (both soles tip together then).
+  Side side = current.support == Support::Right ? Side::Right : Side::Left;
+  if (current.support == Support::Double)
+    side = std::fabs(state_y_.x() - current.left.y) <= std::fabs(state_y_.x() - current.right.y) ? Side::Left
+                                                                                                : Side::Right;
+  EstimatorInput in;
+  in.com_torso = centerOfMass(sensors.position);
+  in.support_sole_torso = kinematics_.forward(side, LegKinematics::legAngles(sensors.position, side));
+  in.commanded_torso_roll = 0.0;  // the torso is commanded upright (yaw and a constant pitch only)
+  in.commanded_com = Eigen::Vector2d(state_x_.x(), state_y_.x());
+  in.support_pose = side == Side::Left ? current.left : current.right;
+  in.support = side;
+  in.double_support = ZmpReference::phase(current, t) == Support::Double;
+  in.standing = current.support == Support::Double && !isWalking();
+  telemetry_.estimate = estimator_.update(sensors, in);
+  return side;
+}
+
+void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
+  telemetry_.timing = StepTimingDecision{};
+  telemetry_.timing_active = false;
+  if (current.support == Support::Double || t < current.swingBegin()) return;
+  const EstimatedState& e = telemetry_.estimate;
+  StepTimingInput in;
+  in.com_y = e.com.y();  // measured, relative to the support sole point (the pendulum origin)
+  in.com_vy = e.com_velocity.y();
+  in.step_y = current.supportFoot().relative(current.swing_target).y;
+  in.support = current.support == Support::Left ? Side::Left : Side::Right;
+  in.time_to_exchange = current.t_end - t;
+  in.delay_applied = current.stretch;
+  in.cycle_time = params_.cycle_time;
+  StepTimingDecision d = timing_.update(in);
+
+  // Online calibration of E_t on the first nominal exchanges; the rule stays silent until it is done.
+  const bool calibrating = params_.target_energy_source == 2 && !calibrator_.calibrated();
+  if (calibrating) {
+    if (in.time_to_exchange <= params_.cycle_time + 1e-9 && current.stretch == 0.0 &&
+        current.t_begin != calibrated_step_begin_) {
+      calibrated_step_begin_ = current.t_begin;
+      calibrator_.addExchange(timing_.energyOf(in));
+      if (calibrator_.calibrated()) timing_.setTargetEnergy(calibrator_.target());
+    }
+    d.delay = 0.0;
+    d.reason = DelayReason::None;
+  }
+  telemetry_.timing = d;
+  telemetry_.timing_active = usesTiming(balance_) && !calibrating;
+  if (telemetry_.timing_active && d.delay > 0.0) planner_.stretchCurrentStep(t, d.delay);
+}
+
 void WalkingEngine::placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_yaw,
                                        const FeetPose& feet, double left_weight,
                                        JointArray& q) noexcept {
@@ -194,7 +314,6 @@ void WalkingEngine::placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_
 }
 
 MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& request) noexcept {
-  (void)sensors;  // the open-loop pipeline does not read the sensors; the balance controllers do
   const double T = params_.cycle_time;
   const double t = static_cast<double>(cycle_) * T;
   const std::size_t N = ref_x_.size();
@@ -210,26 +329,38 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   }
   planner_.update(t, t + static_cast<double>(N + 1) * T);
 
-  // 2. ZMP reference p_{k+1} .. p_{k+N} (NOTES §1: the column starts one sample ahead).
+  // 2. State estimation from the measured joints and the IMU/FSRs (always: it is telemetry too).
+  const Step& now = planner_.plan()[planner_.plan().indexAt(t)];
+  const Side side = estimate(sensors, now, t);
+
+  // 3. Step-timing control (paper §4.2): may move this step's exchange, and with it every later step,
+  //    one cycle later — before the ZMP preview is sampled, so the preview shifts too.
+  timeExchange(now, t);
+
+  // 4. ZMP reference p_{k+1} .. p_{k+N} (NOTES §1: the column starts one sample ahead).
   zmp_.fill(planner_.plan(), t, T, N, ref_x_.data(), ref_y_.data());
 
-  // 3. Preview MPC, one per axis (paper Eq. 2 in gain-row form, NOTES §1).
-  //    Balance hook (issue 3): the CoM state the lateral MPC sees — the angular-velocity controller's
-  //    offset y_c = −K_c·θ (Eq. 7) and the phase-space bounds act here.
-  const Eigen::Vector3d seen_y = state_y_;
+  // 5. Preview MPC, one per axis (paper Eq. 2 in gain-row form, NOTES §1). The lateral MPC sees its
+  //    commanded state shifted by the angular-velocity controller's y_c = −K_c·θ (Eq. 7, Fig. 4); the
+  //    offset enters the feedback only, and the commanded state is bounded in phase space (Fig. 5).
+  const bool avc_on = usesAvc(balance_);
+  const double support_y = side == Side::Left ? now.left.y : now.right.y;
+  telemetry_.avc = avc_.update({telemetry_.estimate.sole_angle, state_y_, support_y, side, avc_on});
+  const Eigen::Vector3d seen_y = avc_on ? telemetry_.avc.fused_state : state_y_;
   const double ux = mpc_x_.jerk(state_x_, ref_x_.data());
   const double uy = mpc_y_.jerk(seen_y, ref_y_.data());
   state_x_ = mpc_x_.advance(state_x_, ux);
-  state_y_ = mpc_y_.advance(seen_y, uy);
+  state_y_ = mpc_y_.advance(state_y_, uy);
+  telemetry_.commanded_bounds = PhaseBoundReport{};
+  if (avc_on) state_y_ = avc_.bound(state_y_, support_y, side, &telemetry_.commanded_bounds);
 
-  // 4. Feet at the commanded instant t_{k+1}. Balance hook (issue 3): the step-timing controller
-  //    stretches the current step here (planner_.stretchCurrentStep) before the feet are evaluated.
+  // 6. Feet at the commanded instant t_{k+1}.
   const double t1 = t + T;
   const StepPlan& plan = planner_.plan();
   const Step& current = plan[plan.indexAt(t1)];
   const FeetPose feet = feetAt(t1);
 
-  // 5. Torso placement and leg IK. HipYawPitch weight: the support leg's ideal value, blended linearly
+  // 7. Torso placement and leg IK. HipYawPitch weight: the support leg's ideal value, blended linearly
   //    from the previous support during the double-support share.
   const Support phase = ZmpReference::phase(current, t1);
   double left_weight = LegKinematics::leftWeightForSupport(current.support);
@@ -244,7 +375,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   JointArray q = arm_pose_;
   placeTorsoAndSolve({state_x_.x(), state_y_.x(), params_.com_height}, torso_yaw, feet, left_weight, q);
 
-  // 6. Output.
+  // 8. Output.
   MotorCommand cmd;
   cmd.position = q;
   for (std::size_t i = 0; i < kJointCount; ++i) {
@@ -268,6 +399,9 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   tm.left_yaw = left_yaw;
   tm.right_yaw = right_yaw;
   tm.balance = balance_;
+  tm.step_stretch = current.stretch;
+  tm.target_energy = timing_.targetEnergy();
+  tm.target_energy_calibrated = params_.target_energy_source == 2 ? calibrator_.calibrated() : false;
   return cmd;
 }
 

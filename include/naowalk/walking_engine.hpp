@@ -13,9 +13,12 @@
 // (45.19 mm below AnkleRoll, the foot frame on the ground). The engine keeps its own clock t_k = k·cycle_time.
 #pragma once
 
+#include "naowalk/angular_velocity_controller.hpp"
 #include "naowalk/footstep_planner.hpp"
 #include "naowalk/leg_kinematics.hpp"
 #include "naowalk/preview_mpc.hpp"
+#include "naowalk/state_estimator.hpp"
+#include "naowalk/step_timing_controller.hpp"
 #include "naowalk/swing_foot_trajectory.hpp"
 #include "naowalk/types.hpp"
 #include "naowalk/zmp_reference.hpp"
@@ -57,6 +60,16 @@ struct Telemetry {
   bool request_clipped = false;      ///< the walk request exceeded the step box
   bool request_rejected = false;     ///< the walk request was NaN/Inf and ignored
   BalanceMode balance = BalanceMode::Open;
+
+  // Lateral balance (paper §4). The component outputs are kept whole: every signal of Figs. 5–8.
+  EstimatedState estimate;          ///< orientation, contacts, sole angle θ, measured CoM, fault flags
+  AngularVelocityOutput avc;        ///< y_c = −K_c θ (Eq. 7), fused state, phase-space clamp report
+  PhaseBoundReport commanded_bounds;  ///< the clamp of the commanded lateral state (Fig. 5)
+  StepTimingDecision timing;        ///< Δt_sch, Δt_smin, Δt_s, E_sw, delay and its reason (Fig. 7)
+  bool timing_active = false;       ///< the rule was evaluated this cycle (single support, mode on)
+  double step_stretch = 0.0;        ///< s of delay added to the current step so far
+  double target_energy = 0.0;       ///< E_t in use [m²/s²]
+  bool target_energy_calibrated = false;  ///< E_t measured on this robot's nominal gait
 };
 
 class WalkingEngine {
@@ -76,6 +89,12 @@ class WalkingEngine {
   /// | zmp.* | | | ZmpReference::Parameters |
   /// | swing.* | | | SwingFootTrajectory::Parameters |
   /// | kinematics.* | | | LegKinematics::Parameters |
+  /// | estimator.* | | | StateEstimator::Parameters (cycle_time is taken from above) |
+  /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
+  /// | timing.* | | | StepTimingController::Parameters (com_height from above) |
+  /// | calibration.* | | | TargetEnergyCalibrator::Parameters |
+  /// | target_energy_source | – | 2 | E_t of the step-timing rule: 0 = timing.target_energy as given, 1 = measured on |
+  /// |  |  |  | the ideal cart-table gait at start-up, 2 = that, then re-measured on the robot's first nominal steps |
   struct Parameters {
     double cycle_time = 0.01;
     double com_height = 0.255;
@@ -88,6 +107,11 @@ class WalkingEngine {
     ZmpReference::Parameters zmp;
     SwingFootTrajectory::Parameters swing;
     LegKinematics::Parameters kinematics;
+    StateEstimator::Parameters estimator;
+    AngularVelocityController::Parameters avc;
+    StepTimingController::Parameters timing;
+    TargetEnergyCalibrator::Parameters calibration;
+    int target_energy_source = 2;
     BalanceMode balance = BalanceMode::Open;
   };
 
@@ -97,13 +121,16 @@ class WalkingEngine {
   /// Stand in double support at the odometry origin, CoM centred between the feet at rest.
   void reset() noexcept;
 
-  /// One control cycle. `sensors` is not used by the open-loop pipeline (it feeds the balance controllers).
+  /// One control cycle. The sensors feed the state estimator (always, for telemetry) and, depending on the
+  /// balance mode, the angular-velocity and step-timing controllers.
   MotorCommand step(const SensorFrame& sensors, const WalkRequest& request) noexcept;
 
   const Telemetry& telemetry() const noexcept { return telemetry_; }
   const Parameters& parameters() const noexcept { return params_; }
   /// The joint angles of standing still (CoM at com_height, feet at the nominal separation).
   const JointArray& standingPose() const noexcept { return standing_pose_; }
+  /// Switch the configuration at run time. The controllers only shape the MPC's feedback and the
+  /// timing of future exchanges, so switching never makes the commands jump.
   void setBalanceMode(BalanceMode m) noexcept { balance_ = m; }
   BalanceMode balanceMode() const noexcept { return balance_; }
   /// Robot pose in the odometry frame (torso ground projection).
@@ -121,6 +148,13 @@ class WalkingEngine {
   };
   FeetPose feetAt(double t) const noexcept;
   /// Place the torso so that the whole-body CoM lands on `com` (odometry) and solve the legs into `q`.
+  /// Step 2 of the cycle: the state estimator fed with the forward kinematics of the measured joints.
+  /// Returns the foot the estimate refers to (the support foot; standing: the one nearer the CoM).
+  Side estimate(const SensorFrame& sensors, const Step& current, double t) noexcept;
+  /// Step 3: the step-timing rule for the current step; may stretch it (planner_.stretchCurrentStep).
+  void timeExchange(const Step& current, double t) noexcept;
+  /// E_t of the ideal cart-table gait walking on the spot (the fallback before online calibration).
+  double modelTargetEnergy() const;
   void placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_yaw, const FeetPose& feet,
                           double left_weight, JointArray& q) noexcept;
 
@@ -130,12 +164,18 @@ class WalkingEngine {
   ZmpReference zmp_;
   SwingFootTrajectory swing_;
   LegKinematics kinematics_;
+  StateEstimator estimator_;
+  AngularVelocityController avc_;
+  StepTimingController timing_;
+  TargetEnergyCalibrator calibrator_;
   BalanceMode balance_;
 
   std::vector<double> ref_x_, ref_y_;  // the preview windows p_{k+1..k+N}, allocated once
   Eigen::Vector3d state_x_, state_y_;  // cart-table states [c, ċ, c̈]
   std::uint64_t cycle_ = 0;
   WalkRequest last_request_;
+  double model_target_energy_ = 0.0;
+  double calibrated_step_begin_ = -1.0;  // t_begin of the last step whose exchange energy was recorded
   JointArray standing_pose_{};
   JointArray arm_pose_{};
   Eigen::Vector3d upper_body_moment_ = Eigen::Vector3d::Zero();  // Σ m·c of torso, head, arms [kg·m]
