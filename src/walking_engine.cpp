@@ -158,9 +158,11 @@ void WalkingEngine::reset() noexcept {
 
   JointArray q = arm_pose_;
   const FeetPose feet = feetAt(0.0);
-  // Solve twice: the first pass warms up the CoM offset in the torso frame.
-  for (int pass = 0; pass < 2; ++pass)
+  // Converge fully (construction time, not the cycle): the standing pose is the module's ramp target.
+  for (int pass = 0; pass < 20; ++pass) {
     placeTorsoAndSolve({state_x_.x(), state_y_.x(), params_.com_height}, 0.0, feet, 0.5, q);
+    if (telemetry_.com_placement_residual < 1e-9) break;
+  }
   standing_pose_ = q;
   telemetry_.com_x = state_x_;
   telemetry_.com_y = state_y_;
@@ -236,7 +238,9 @@ Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, do
     side = std::fabs(state_y_.x() - current.left.y) <= std::fabs(state_y_.x() - current.right.y) ? Side::Left
                                                                                                 : Side::Right;
   EstimatorInput in;
-  in.com_torso = centerOfMass(sensors.position);
+  // Measured legs; the upper body is taken at its commanded, fixed pose (the walk never moves it), which
+  // halves the cost of the measured CoM.
+  in.com_torso = (upper_body_moment_ + massMoment(sensors.position, Link::LPelvis, Link::RAnkle)) / totalMass();
   in.support_sole_torso = kinematics_.forward(side, LegKinematics::legAngles(sensors.position, side));
   in.commanded_torso_roll = 0.0;  // the torso is commanded upright (yaw and a constant pitch only)
   in.commanded_com = Eigen::Vector2d(state_x_.x(), state_y_.x());

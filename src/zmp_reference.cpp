@@ -31,25 +31,31 @@ Eigen::Vector2d ZmpReference::point(const Step& s) const noexcept {
   return 0.5 * (s.left.toParent({p_.forward_offset, 0.0}) + s.right.toParent({p_.forward_offset, 0.0}));
 }
 
-Eigen::Vector2d ZmpReference::atIndex(const StepPlan& plan, std::size_t i, double t) const noexcept {
-  if (plan.empty()) return Eigen::Vector2d::Zero();
-  const Step& s = plan[i];
-  const Eigen::Vector2d target = point(s);
+namespace {
+
+// Inside the double-support share of `s`: the linear transfer from `from` (where the ZMP was) to `target`.
+Eigen::Vector2d transfer(const Step& s, const Eigen::Vector2d& from, const Eigen::Vector2d& target,
+                         double t) noexcept {
   if (!(s.double_support > 0.0) || !(t < s.t_begin + s.double_support)) return target;
-  // Inside the double-support share: linear transfer from where the ZMP was (previous step's point;
-  // the feet midpoint if the plan keeps no previous step).
-  Eigen::Vector2d from;
-  if (i > 0) {
-    from = point(plan[i - 1]);
-  } else {
-    Step mid = s;
-    mid.support = Support::Double;
-    from = point(mid);
-  }
   double a = (t - s.t_begin) / s.double_support;
   if (!(a > 0.0)) a = 0.0;  // also NaN
   if (a > 1.0) a = 1.0;
   return from + a * (target - from);
+}
+
+}  // namespace
+
+Eigen::Vector2d ZmpReference::transferOrigin(const StepPlan& plan, std::size_t i) const noexcept {
+  // The previous step's point; the feet midpoint if the plan keeps no previous step.
+  if (i > 0) return point(plan[i - 1]);
+  Step mid = plan[i];
+  mid.support = Support::Double;
+  return point(mid);
+}
+
+Eigen::Vector2d ZmpReference::atIndex(const StepPlan& plan, std::size_t i, double t) const noexcept {
+  if (plan.empty()) return Eigen::Vector2d::Zero();
+  return transfer(plan[i], transferOrigin(plan, i), point(plan[i]), t);
 }
 
 Eigen::Vector2d ZmpReference::at(const StepPlan& plan, double t) const noexcept {
@@ -61,19 +67,31 @@ void ZmpReference::fill(const StepPlan& plan, double t0, double dt, std::size_t 
                         double* y_out) const noexcept {
   if (!x_out || !y_out) return;
   const bool monotone = std::isfinite(t0) && std::isfinite(dt) && dt > 0.0;
-  std::size_t idx = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = t0 + dt * static_cast<double>(i + 1);
-    Eigen::Vector2d z;
-    if (monotone) {
-      // Same rule as StepPlan::indexAt (first step not yet ended at t), scanned incrementally.
-      while (idx + 1 < plan.size() && !(t < plan[idx].t_end)) ++idx;
-      z = atIndex(plan, idx, t);
-    } else {
-      z = at(plan, t);
+  if (!monotone || plan.empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector2d z = at(plan, t0 + dt * static_cast<double>(i + 1));
+      x_out[i] = z.x();
+      y_out[i] = z.y();
     }
-    x_out[i] = z.x();
-    y_out[i] = z.y();
+    return;
+  }
+  // Step by step rather than sample by sample: the step index follows StepPlan::indexAt (first step not
+  // yet ended at t), and each step's two ZMP points (a trigonometric transform each) are computed once.
+  // The arithmetic per sample is that of transfer(), so the result equals at() bit for bit.
+  std::size_t i = 0, idx = 0;
+  while (i < n) {
+    const double t_first = t0 + dt * static_cast<double>(i + 1);
+    while (idx + 1 < plan.size() && !(t_first < plan[idx].t_end)) ++idx;
+    const Step& step = plan[idx];
+    const bool last = idx + 1 == plan.size();
+    const Eigen::Vector2d from = transferOrigin(plan, idx), target = point(step);
+    for (; i < n; ++i) {
+      const double t = t0 + dt * static_cast<double>(i + 1);
+      if (!last && !(t < step.t_end)) break;
+      const Eigen::Vector2d z = transfer(step, from, target, t);
+      x_out[i] = z.x();
+      y_out[i] = z.y();
+    }
   }
 }
 

@@ -83,7 +83,7 @@ class WalkingEngine {
   /// | torso_pitch | rad | 0.0 | constant forward lean of the torso |
   /// | leg_stiffness | 0..1 | 0.8 | stiffness of the leg joints while walking |
   /// | arm_stiffness | 0..1 | 0.3 | stiffness of arms and head |
-  /// | com_placement_iterations | – | 3 | fixed-point iterations placing the torso under the MPC CoM |
+  /// | com_placement_iterations | – | 2 | fixed-point iterations placing the torso under the MPC CoM (residual ≤ 0.2 mm) |
   /// | mpc.* | | | PreviewMpc::Parameters (r_over_q, horizon; T and h come from above) |
   /// | planner.* | | | FootstepPlanner::Parameters |
   /// | zmp.* | | | ZmpReference::Parameters |
@@ -101,7 +101,7 @@ class WalkingEngine {
     double torso_pitch = 0.0;
     double leg_stiffness = 0.8;
     double arm_stiffness = 0.3;
-    int com_placement_iterations = 3;
+    int com_placement_iterations = 2;
     PreviewMpc::Parameters mpc;
     FootstepPlanner::Parameters planner;
     ZmpReference::Parameters zmp;

@@ -59,6 +59,8 @@ class ZmpReference {
   const Parameters& parameters() const noexcept { return p_; }
 
  private:
+  /// Where the transfer into step i starts: the previous step's point (the feet midpoint if none).
+  Eigen::Vector2d transferOrigin(const StepPlan& plan, std::size_t i) const noexcept;
   Eigen::Vector2d atIndex(const StepPlan& plan, std::size_t i, double t) const noexcept;
 
   Parameters p_;

@@ -1,6 +1,7 @@
-// naowalk-bench — cost of the engine cycle, measured: ≥ 100 000 cycles of walking with changing requests,
-// wall time per cycle (median, p99, max), the MPC update and the two-leg IK alone, and heap allocations per
-// cycle (counted by a replaced operator new). Prints one JSON object.
+// naowalk-bench — cost of the engine cycle, measured: ≥ 100 000 cycles of walking with changing requests in
+// each balance configuration (open, avc, timing, both), wall time per cycle (median, p99, max), the MPC
+// update and the two-leg IK alone, and heap allocations per cycle (counted by a replaced operator new).
+// Prints one JSON object; the top-level cycle_ns is the open-loop configuration.
 //
 //   naowalk-bench [--cycles N]
 #include "allocation_counter.hpp"  // replaces global operator new for this binary: counts allocations
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,51 @@ naowalk::WalkRequest requestAt(long k) {
   }
 }
 
+/// Sensor input of an ideal robot: joints follow the command, upright IMU with a little noise, weight on
+/// the support foot — enough for the estimator and controllers to run their real paths.
+struct SyntheticRobot {
+  std::mt19937 rng{1};
+  std::normal_distribution<double> noise{0.0, 1e-4};
+  naowalk::SensorFrame sense(const naowalk::MotorCommand& cmd, const naowalk::Telemetry& t) {
+    naowalk::SensorFrame s;
+    s.time = t.time;
+    s.position = cmd.position;
+    s.gyro = Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    s.accelerometer = Eigen::Vector3d(noise(rng), noise(rng), naowalk::kGravity);
+    const double left = t.support == naowalk::Support::Right ? 0.0 : (t.support == naowalk::Support::Left ? 1.0 : 0.5);
+    for (int i = 0; i < 4; ++i) {
+      s.fsr[i] = left * 13.0;
+      s.fsr[4 + i] = (1.0 - left) * 13.0;
+    }
+    return s;
+  }
+};
+
+struct CycleCost {
+  double median, p99, max;
+  long allocations;
+};
+
+CycleCost measureConfiguration(naowalk::BalanceMode mode, long cycles, std::vector<double>& cycle_ns) {
+  using namespace naowalk;
+  WalkingEngine engine;
+  engine.setBalanceMode(mode);
+  SyntheticRobot robot;
+  MotorCommand cmd = engine.step(SensorFrame{}, WalkRequest::walkOnSpot());
+  for (long k = 0; k < 200; ++k) cmd = engine.step(robot.sense(cmd, engine.telemetry()), requestAt(k));  // warm-up
+  AllocationCounter::reset();
+  for (long k = 0; k < cycles; ++k) {
+    const SensorFrame s = robot.sense(cmd, engine.telemetry());  // not timed: the robot's side
+    const Clock::time_point a = Clock::now();
+    cmd = engine.step(s, requestAt(k));
+    const Clock::time_point b = Clock::now();
+    cycle_ns[static_cast<std::size_t>(k)] = ns(a, b);
+  }
+  const long allocations = AllocationCounter::count();
+  return {percentile(cycle_ns, 0.5), percentile(cycle_ns, 0.99),
+          *std::max_element(cycle_ns.begin(), cycle_ns.end()), allocations};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -60,21 +107,16 @@ int main(int argc, char** argv) {
   }
 
   WalkingEngine::Parameters params;
-  WalkingEngine engine(params);
-  SensorFrame sensors;
-  for (long k = 0; k < 200; ++k) sensors.position = engine.step(sensors, requestAt(k)).position;  // warm-up
-
-  // Full engine cycle.
-  std::vector<double> cycle_ns(static_cast<std::size_t>(cycles));
-  AllocationCounter::reset();
-  for (long k = 0; k < cycles; ++k) {
-    const Clock::time_point a = Clock::now();
-    const MotorCommand cmd = engine.step(sensors, requestAt(k));
-    const Clock::time_point b = Clock::now();
-    cycle_ns[static_cast<std::size_t>(k)] = ns(a, b);
-    sensors.position = cmd.position;
+  const WalkingEngine engine(params);
+  std::vector<double> cycle_ns(static_cast<std::size_t>(cycles));  // allocated before any timed cycle
+  const BalanceMode modes[] = {BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
+                               BalanceMode::Both};
+  CycleCost cost[4];
+  long allocations = 0;
+  for (int m = 0; m < 4; ++m) {
+    cost[m] = measureConfiguration(modes[m], cycles, cycle_ns);
+    allocations += cost[m].allocations;
   }
-  const long allocations = AllocationCounter::count();
 
   // MPC update alone (the N + 3 multiply-adds), timed in batches to get above the clock resolution.
   PreviewMpc::Parameters mp = params.mpc;
@@ -112,13 +154,22 @@ int main(int argc, char** argv) {
     sink = sink + (sol.reachable ? 1.0 : 0.0);
   }
 
+  std::string configurations;
+  for (int m = 0; m < 4; ++m) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%s\"%s\":{\"median\":%.0f,\"p99\":%.0f,\"max\":%.0f,\"allocations\":%ld}",
+                  m ? "," : "", balanceModeName(modes[m]), cost[m].median, cost[m].p99, cost[m].max,
+                  cost[m].allocations);
+    configurations += buf;
+  }
   std::printf(
       "{\"cycles\":%ld,\"cycle_ns\":{\"median\":%.0f,\"p99\":%.0f,\"max\":%.0f},"
+      "\"configurations\":{%s},"
       "\"mpc_ns\":{\"median\":%.1f},\"ik_ns\":{\"median\":%.0f},\"allocations_per_cycle\":%.6f,"
       "\"horizon\":%d,\"cycle_time_s\":%.4f,\"compiler\":\"%s\",\"flags\":\"%s\"}\n",
-      cycles, percentile(cycle_ns, 0.5), percentile(cycle_ns, 0.99),
-      *std::max_element(cycle_ns.begin(), cycle_ns.end()), percentile(mpc_ns, 0.5), percentile(ik_ns, 0.5),
-      static_cast<double>(allocations) / static_cast<double>(cycles), mpc.horizon(), params.cycle_time,
+      cycles, cost[0].median, cost[0].p99, cost[0].max, configurations.c_str(), percentile(mpc_ns, 0.5),
+      percentile(ik_ns, 0.5), static_cast<double>(allocations) / static_cast<double>(4 * cycles),
+      mpc.horizon(), params.cycle_time,
       NAOWALK_COMPILER, NAOWALK_CXX_FLAGS);
   return allocations == 0 ? 0 : 1;
 }
