@@ -31,10 +31,12 @@ PreviewMpc::Parameters mpcParameters(const WalkingEngine::Parameters& p) {
 StateEstimator::Parameters estimatorParameters(const WalkingEngine::Parameters& p) {
   StateEstimator::Parameters e = p.estimator;
   e.cycle_time = p.cycle_time;
+  e.lag_cycles = p.lag_cycles;
   return e;
 }
 AngularVelocityController::Parameters avcParameters(const WalkingEngine::Parameters& p) {
   AngularVelocityController::Parameters a = p.avc;
+  a.lag_cycles = p.lag_cycles;
   a.bounds.com_height = p.com_height;
   a.bounds.gravity = p.mpc.gravity;
   return a;

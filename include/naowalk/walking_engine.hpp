@@ -81,6 +81,7 @@ class WalkingEngine {
   /// | cycle_time | s | 0.01 | control period T; the MPC gains are derived from it at construction |
   /// | com_height | m | 0.255 | CoM height h above the soles (paper §5); the cart-table model and IK use it |
   /// | torso_pitch | rad | 0.0 | constant forward lean of the torso |
+  /// | lag_cycles | cycles | 4 | command→measurement lag (paper §4.1), given to the estimator and the AVC |
   /// | leg_stiffness | 0..1 | 0.8 | stiffness of the leg joints while walking |
   /// | arm_stiffness | 0..1 | 0.3 | stiffness of arms and head |
   /// | com_placement_iterations | – | 2 | fixed-point iterations placing the torso under the MPC CoM (residual ≤ 0.2 mm) |
@@ -102,6 +103,7 @@ class WalkingEngine {
     double leg_stiffness = 0.8;
     double arm_stiffness = 0.3;
     int com_placement_iterations = 2;
+    int lag_cycles = 4;  ///< command→measurement lag in cycles (paper §4.1); estimator and AVC share it
     PreviewMpc::Parameters mpc;
     FootstepPlanner::Parameters planner;
     ZmpReference::Parameters zmp;

@@ -11,6 +11,9 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("torso_pitch", p.torso_pitch, "rad", "constant forward lean of the torso");
   v("leg_stiffness", p.leg_stiffness, "0..1", "stiffness of the leg joints");
   v("arm_stiffness", p.arm_stiffness, "0..1", "stiffness of the arm and head joints");
+  v("lag_cycles", p.lag_cycles, "cycles", "command-to-measurement lag (paper: 4 cycles of 10 ms)");
+  v("target_energy_source", p.target_energy_source, "-",
+    "E_t: 0 = timing.target_energy, 1 = ideal gait at start-up, 2 = then measured on the first steps");
   v("com_placement_iterations", p.com_placement_iterations, "-",
     "fixed-point iterations placing the torso under the MPC CoM");
   v("mpc.r_over_q", p.mpc.r_over_q, "-", "jerk weight relative to ZMP tracking (paper: 1e-7)");
@@ -32,6 +35,27 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
     "ZMP reference shifted toward the robot centre (paper: 0.01)");
   v("zmp.forward_offset", p.zmp.forward_offset, "m", "ZMP reference shifted forward of the foot (paper: 0.005)");
   v("swing.step_height", p.swing.step_height, "m", "apex height of the swing foot");
+  v("estimator.accel_time_constant", p.estimator.accel_time_constant, "s",
+    "complementary filter: accelerometer correction time constant");
+  v("estimator.bias_time_constant", p.estimator.bias_time_constant, "s", "gyro bias averaging while standing");
+  v("estimator.contact_on", p.estimator.contact_on, "N", "foot force above which the foot is in contact");
+  v("estimator.contact_off", p.estimator.contact_off, "N", "foot force below which contact is lost");
+  v("estimator.flat_sensor", p.estimator.flat_sensor, "N", "every FSR of a foot at least this: flat contact");
+  v("estimator.com_time_constant", p.estimator.com_time_constant, "s", "measured CoM low-pass");
+  v("estimator.velocity_time_constant", p.estimator.velocity_time_constant, "s", "measured CoM velocity low-pass");
+  v("estimator.stuck_cycles", p.estimator.stuck_cycles, "cycles", "identical IMU frames that flag a stuck IMU");
+  v("avc.gain", p.avc.gain, "m/rad", "K_c of Eq. 7 (paper: 0.5)");
+  v("avc.max_offset", p.avc.max_offset, "m", "limit of the offset y_c");
+  v("avc.bounds.outer_edge", p.avc.bounds.outer_edge, "m", "phase-space bound: CoM up to the outer sole edge");
+  v("avc.bounds.inner_reach", p.avc.bounds.inner_reach, "m", "phase-space bound: inward reach of CoM/capture point");
+  v("avc.bounds.max_velocity", p.avc.bounds.max_velocity, "m/s", "phase-space bound: lateral CoM speed");
+  v("timing.target_energy", p.timing.target_energy, "m^2/s^2", "E_t when target_energy_source = 0");
+  v("timing.outer_edge", p.timing.outer_edge, "m", "pivot of the minimum exchange time (outer sole edge)");
+  v("timing.halfway_fraction", p.timing.halfway_fraction, "-", "share of the way to the next foot before exchange");
+  v("timing.max_total_delay", p.timing.max_total_delay, "s", "cap on the delays added to one step");
+  v("calibration.skip_exchanges", p.calibration.skip_exchanges, "-", "start-up exchanges ignored when measuring E_t");
+  v("calibration.exchanges", p.calibration.exchanges, "-", "exchanges measured for E_t");
+  v("calibration.margin", p.calibration.margin, "m^2/s^2", "E_t is set this far below the lowest measured energy");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");
 }
