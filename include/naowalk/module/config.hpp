@@ -1,0 +1,53 @@
+// Config — every engine and module parameter of naowalk-module in one INI file, parsed by
+// Boost.PropertyTree's INI parser (no hand-written parser). Names come from naowalk::visitParameters
+// (engine) and visitModuleParameters (module), so the file, the `config NAME VALUE` control command and
+// the documentation cannot drift apart.
+//
+//   [engine]                 ; WalkingEngine::Parameters by dotted name
+//   cycle_time = 0.01
+//   mpc.r_over_q = 1e-7
+//   balance = open           ; open | avc | timing | both
+//   [module]                 ; LocomotionModule::Parameters
+//   ramp_time = 1.0
+//   [control]                ; ControlEndpoint::Parameters
+//   max_line_length = 256
+//   [run]                    ; defaults for the command line (the command line wins)
+//   device = /tmp/robocup
+//   control = /tmp/naowalk-control
+//   control_port = 0
+//   log =
+//
+// Every key is optional (defaults apply); an unknown section or key, a value that does not parse
+// (numbers must parse completely and be finite; integers integral; booleans true/false/1/0/yes/no/on/off)
+// is an error naming the section, key and value. Range checks are the components' own: the loader
+// constructs nothing, the constructors validate.
+#pragma once
+
+#include "naowalk/module/control_endpoint.hpp"
+#include "naowalk/module/locomotion_module.hpp"
+#include "naowalk/walking_engine.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace naowalk::module {
+
+struct ModuleConfig {
+  WalkingEngine::Parameters engine;
+  LocomotionModule::Parameters module;
+  ControlEndpoint::Parameters control;
+  std::string device = "/tmp/robocup";  ///< [run] device
+  std::string control_path;             ///< [run] control (UNIX socket; empty: none)
+  int control_port = 0;                 ///< [run] control_port (TCP on 127.0.0.1; 0: none)
+  std::string log_path;                 ///< [run] log (empty: no log)
+};
+
+/// Parse INI text on top of `config` (keys not in the text keep their values). Throws
+/// std::invalid_argument with "<source>: [section] key: reason" on any problem.
+void applyConfigText(const std::string& ini_text, ModuleConfig& config, const std::string& source = "config");
+/// Read a file and applyConfigText it. Throws std::runtime_error if the file cannot be read.
+ModuleConfig loadConfigFile(const std::string& path);
+/// The full configuration as INI text (every key, with unit and meaning as comments); parses back to itself.
+std::string configToIni(const ModuleConfig& config);
+
+}  // namespace naowalk::module
