@@ -9,6 +9,7 @@ packages=(
   g++ make cmake pkg-config          # toolchain (CMake >= 3.25: Debian 12 ships 3.25.1)
   libeigen3-dev                      # the library's only dependency
   libboost-dev                       # Boost.Asio and Boost.PropertyTree (header-only) for the module
+  libboost-program-options-dev       # command-line parsing of naowalk-module and naowalk-sim
   libmujoco-dev                      # the simulated Nao (physics only; no GL needed)
   gnuplot-nox                        # figures
 )

@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
-# Install what is missing, build (Release) and run the main job: the Nao walking pattern on the spot,
-# computed by the preview MPC, written to out/pattern.csv with a summary (and a figure when gnuplot is present).
+# Install what is missing, build (Release) and run the main job: the simulated Nao (MuJoCo) walking on the
+# spot under the naowalk locomotion module (in-process, over the LoLA device socket), pushed sideways with
+# 1 N·s at t = 2.5 s, with both lateral balance controllers on. Writes metrics, trace and figures to
+# out/sim/walk-on-spot/ and says where they are.
+#   NAOWALK_BUILD_DIR   build directory (default: build)
+#   extra arguments     passed to naowalk-sim, e.g. --balance open --push-impulse 2.5
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/install-deps.sh
 build=${NAOWALK_BUILD_DIR:-build}
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" -j"$(nproc)"
-mkdir -p out
-"$build"/tools/pattern/naowalk-pattern --walk-on-spot --seconds 10 --out out/pattern.csv
-"$build"/tools/pattern/naowalk-pattern --walk-on-spot --seconds 10 --summary
-if command -v gnuplot >/dev/null; then
-  gnuplot -e "csv='out/pattern.csv'; png='out/pattern.png'" tools/pattern/pattern.gp
-  echo "figure: out/pattern.png"
+sim="$build"/tools/sim/naowalk-sim
+if [ ! -x "$sim" ]; then
+  echo "run-main: $sim was not built (MuJoCo or the module library missing; see the CMake output)" >&2
+  exit 1
 fi
-echo "trace: out/pattern.csv"
+"$sim" --scenario walk-on-spot --balance both --push-impulse 1.0 --push-time 2.5 --seconds 6 \
+  --out out/sim/walk-on-spot "$@"

@@ -33,3 +33,14 @@ target_compile_definitions(naowalk_sim PRIVATE
   NAOWALK_SIM_MODEL_PATH="${CMAKE_CURRENT_SOURCE_DIR}/model/nao.xml"
   NAOWALK_SIM_PARAMETERS_PATH="${CMAKE_CURRENT_SOURCE_DIR}/sim_parameters.ini")
 naowalk_warnings(naowalk_sim)
+
+# The device server and the scenario runner (naowalk-sim): the simulated Nao behind the LoLA socket, driving
+# the real locomotion module. Part of naowalk_sim when the module library exists, so the sim tests can use
+# them; without it naowalk_sim is the robot alone.
+if(TARGET naowalk::module)
+  target_sources(naowalk_sim PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/device_server.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/scenario.cpp)
+  target_link_libraries(naowalk_sim PUBLIC naowalk::module)
+  target_compile_definitions(naowalk_sim PUBLIC NAOWALK_SIM_HAS_SERVER=1)
+endif()

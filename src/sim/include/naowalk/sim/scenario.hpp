@@ -1,0 +1,221 @@
+// naowalk::sim — scenarios: the simulated Nao, the device server, the locomotion module and a script
+// (walk requests, pushes, initial conditions, balance configuration), run to a trace and metrics.
+//
+// One run (`runScenario`):
+//   1. SimRobot::reset with the engine's standing pose (the module's ramp then has nothing to move).
+//   2. Controller "module": a LocomotionModule starts in-process on its own threads and connects to the
+//      SimDeviceServer's socket — the same socket code as the real robot — (or, `external`, a separately
+//      started naowalk-module connects and is driven through its control socket). The warm-up cycles run
+//      until the module reports `standing` (its stiffness/pose ramp); they are not part of the trace.
+//      Controller "fixed": no module, the pose is held by the servos (a reference without any controller).
+//   3. Scenario time 0: optional tilt (SimRobot::reset(pose, initial_roll): resting on a sole edge, released
+//      at rest), then `seconds` of control cycles. Before each cycle due events are posted to the module's API
+//      (lock-step: an API call posted before packet k is applied in cycle k, so runs stay deterministic) and
+//      due pushes are handed to the SimRobot.
+//   4. After the fall (ground truth) the run continues `stop_after_fall` s, then ends.
+//
+// Pushes: a constant force for `duration` at `height` above the torso origin (along the torso z-axis),
+// horizontal, perpendicular to the robot's heading at the push start; force = impulse / duration; impulse
+// > 0 is toward the robot's left (+y of the torso heading). Direction "support" / "swing" turns the sign
+// toward the side of the support / swing foot at the push start (the foot that touched down at the last
+// support exchange is the support foot). Start: `time`, or with `after_exchange` the first support exchange
+// at or after `time` plus `phase`. A support exchange is the cycle where the engine's time to exchange jumps
+// up (a new step began); without engine telemetry (external module) the ground-truth touchdown of the
+// swing foot is used.
+//
+// Scenario files (`loadScenarioFile`) are JSON (*.json) or INI (anything else), read with
+// Boost.PropertyTree. Every key is optional and defaults to `Scenario{}`'s value; unknown keys are an error.
+//
+//   JSON                                              INI
+//   {                                                 [scenario]
+//     "name": "my-push", "description": "...",          name = my-push
+//     "controller": "module",      // module | fixed    controller = module
+//     "balance": "both",           // open|avc|timing|both   balance = both
+//     "seconds": 6, "initial_roll": 0.0,                seconds = 6
+//     "stop_after_fall": 1.0,                           [event.1]
+//     "events": [ {"time": 0, "action": "walk-on-spot"},   time = 0
+//                 {"time": 3, "action": "move",              action = walk-on-spot
+//                  "vx": 0.05, "vy": 0, "vtheta": 0},  [push.1]
+//                 {"time": 5, "action": "stop"},         impulse = 1.0
+//                 {"time": 4, "action": "balance", "mode": "avc"} ],   time = 2.5
+//     "pushes": [ {"impulse": 1.0, "time": 2.5, "duration": 0.1,       [engine]
+//                  "height": 0.0, "direction": "left",                  avc.gain = 0.5
+//                  "after_exchange": false, "phase": 0.0} ],
+//     "engine": { "avc.gain": 0.5 },   // WalkingEngine parameters by their visitParameters names
+//     "module": { "ramp_time": 0.5 }   // LocomotionModule parameters by name
+//   }
+// Event actions: walk-on-spot, move (vx m/s, vy m/s, vtheta rad/s), move-toward (x, y, theta in −1..1),
+// stop, balance (mode), wake-up, rest. Push directions: left (sign of impulse as given), support, swing.
+//
+// Built-in scenarios (`builtinScenario`):
+//   stand          module standing still, 5 s
+//   walk-on-spot   module walking on the spot from t = 0, 6 s
+//   walk           module walking forward at 0.05 m/s from t = 0, 8 s
+//   push-stand     fixed pose, no controller; a lateral push (impulse from --push-impulse, default 2 N·s) at 0.5 s, 4 s
+//   tilt-release   module standing, released tilted 0.1 rad onto the right sole's outer edge, 4 s (issue 6)
+//   push-walk-on-spot  walk on the spot from t = 0, push 1 N·s at 2.5 s, 6 s (issue 6, Figs. 7–8)
+#pragma once
+
+#include "naowalk/module/locomotion_module.hpp"
+#include "naowalk/sim/device_server.hpp"
+#include "naowalk/sim/sim_parameters.hpp"
+#include "naowalk/types.hpp"
+#include "naowalk/walking_engine.hpp"
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace naowalk::sim {
+
+struct ScenarioEvent {
+  enum class Action : std::uint8_t { WalkOnSpot, Move, MoveToward, Stop, Balance, WakeUp, Rest };
+  double time = 0.0;  ///< s, scenario time
+  Action action = Action::WalkOnSpot;
+  double vx = 0.0, vy = 0.0, vtheta = 0.0;  ///< Move: m/s, m/s, rad/s; MoveToward: normalised −1..1
+  BalanceMode balance = BalanceMode::Open;  ///< Balance
+};
+const char* actionName(ScenarioEvent::Action a) noexcept;
+
+struct PushSpec {
+  enum class Direction : std::uint8_t { Left, Support, Swing };
+  double impulse = 1.0;      ///< N·s; > 0 toward the robot's left (Direction::Left), or toward the chosen side
+  double duration = 0.1;     ///< s
+  double height = 0.0;       ///< m above the torso origin along the torso z-axis
+  double time = 2.5;         ///< s: start, or (after_exchange) the earliest time of the triggering exchange
+  bool after_exchange = false;
+  double phase = 0.0;        ///< s after the support exchange (after_exchange only)
+  Direction direction = Direction::Left;
+};
+
+struct Scenario {
+  enum class Controller : std::uint8_t { Module, Fixed };
+  std::string name = "custom";
+  std::string description;
+  Controller controller = Controller::Module;
+  BalanceMode balance = BalanceMode::Open;
+  double seconds = 6.0;          ///< s of scenario time
+  double initial_roll = 0.0;     ///< rad; ≠ 0: released tilted on a sole edge (> 0 onto the right sole)
+  double stop_after_fall = 1.0;  ///< s simulated after the fall before the run ends
+  std::vector<ScenarioEvent> events;
+  std::vector<PushSpec> pushes;
+  std::vector<std::pair<std::string, double>> engine_overrides;  ///< visitParameters name → value
+  std::vector<std::pair<std::string, double>> module_overrides;  ///< visitModuleParameters name → value
+};
+
+/// The built-in scenario `name`; throws std::invalid_argument listing the known names.
+Scenario builtinScenario(const std::string& name);
+/// Names of the built-in scenarios.
+std::vector<std::string> builtinScenarioNames();
+/// Read a scenario file (JSON if the name ends in .json, INI otherwise); throws std::invalid_argument
+/// naming the file and the offending key.
+Scenario loadScenarioFile(const std::string& path);
+Scenario parseScenarioJson(std::istream& in, const std::string& source = "scenario");
+Scenario parseScenarioIni(std::istream& in, const std::string& source = "scenario");
+
+/// The module parameters a scenario starts from: the module's defaults with ramp_time 0.5 s (the robot
+/// starts in the engine's standing pose, so the ramp has little to move). In lock-step runScenario also sets
+/// answer_deadline to its maximum (1 s): the physics waits anyway, and a watchdog hold racing a slow cycle
+/// on a loaded machine would make reruns differ.
+module::LocomotionModule::Parameters simModuleParameters();
+
+/// How to run it.
+struct RunOptions {
+  SimParameters sim;                         ///< physics_dt, control_period (= engine cycle_time), seed, ...
+  WalkingEngine::Parameters engine;          ///< base engine parameters (cycle_time is set to sim.control_period)
+  module::LocomotionModule::Parameters module = simModuleParameters();  ///< in-process module (see below)
+  bool lock_step = true;                     ///< false: real time (wall-clock paced)
+  bool external = false;                     ///< wait for a separately started naowalk-module
+  std::string device_path;                   ///< socket path; empty: a private /tmp path (in-process only)
+  std::string control_path;                  ///< external: the module's control socket (UNIX), for the script
+  double connect_timeout = 30.0;             ///< s to wait for the module to connect
+  double warmup_timeout = 5.0;               ///< s (simulated) for the module to reach `standing`
+  std::string model_path;                    ///< empty: SimRobot::defaultModelPath()
+  /// Called about every simulated 0.1 s with (scenario time, total) — a progress indicator.
+  std::function<void(double, double)> progress;
+  /// Messages of the in-process module (default: dropped; lock-step always trips its period-mismatch note).
+  std::function<void(const std::string&)> module_messages;
+};
+
+/// One control cycle of the trace. World frame: z up, floor z = 0, the feet centred on the origin at the
+/// start; the engine's odometry frame coincides with it at the start (both centred between the feet).
+struct TraceRow {
+  double time = 0.0;                     ///< s, scenario time of the sensor frame
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();      ///< ground-truth CoM [m]
+  Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector2d zmp = Eigen::Vector2d::Zero();      ///< ground-truth centre of pressure [m]
+  Eigen::Vector2d com_cmd = Eigen::Vector2d::Zero();  ///< commanded CoM (engine telemetry) [m]
+  Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();  ///< engine's ZMP reference [m]
+  double torso_roll = 0.0, torso_pitch = 0.0;         ///< rad, ground truth
+  double roll_rate = 0.0;                             ///< rad/s, ground-truth angular velocity about torso x
+  double gyro_x = 0.0;                                ///< rad/s, the raw sensor value sent
+  std::array<double, 2> sole_roll{};                  ///< rad, ground truth, left/right
+  std::array<double, 2> foot_force{};                 ///< N, ground truth
+  int support = -1;                ///< engine: 0 left, 1 right, 2 double; −1 no telemetry
+  double time_to_exchange = 0.0;   ///< s, engine (Δt_sch)
+  double dt_s_min = 0.0;           ///< s, step-timing Δt_smin
+  double delay = 0.0;              ///< s added this cycle by the step-timing rule
+  int delay_reason = 0;            ///< DelayReason
+  double step_stretch = 0.0;       ///< s added to the current step so far
+  double sole_angle = 0.0;         ///< rad, estimated θ
+  double avc_offset = 0.0;         ///< m, y_c
+  bool exchange = false;           ///< a support exchange happened in this cycle
+  double push_force = 0.0;         ///< N, signed lateral push force (+: toward the robot's left)
+  int module_state = -1;           ///< ModuleState, −1 none/unknown
+  bool telemetry = false;          ///< the engine telemetry columns are this cycle's
+  bool fallen = false;
+  JointArray command{};            ///< joint positions in force this cycle [rad]
+};
+
+struct PushRecord {
+  double time = 0.0, impulse = 0.0, force = 0.0, duration = 0.0, height = 0.0;  ///< signed force/impulse: + left
+  std::string direction;
+};
+
+struct DelayRecord {
+  double time = 0.0;  ///< s, first delayed cycle
+  int cycles = 0;     ///< consecutive delayed cycles
+  std::string reason;
+};
+
+struct RunResult {
+  Scenario scenario;
+  std::vector<TraceRow> trace;
+  std::vector<PushRecord> pushes;
+  std::vector<DelayRecord> delays;
+  std::vector<double> exchanges;    ///< s, support exchange times
+  bool fell = false;
+  double fall_time = -1.0;          ///< s (−1: did not fall)
+  double sim_seconds = 0.0;         ///< s simulated after the warm-up (the scenario's time)
+  double wall_seconds = 0.0;        ///< s of wall-clock time those cycles took (closed loop)
+  double cpu_seconds = 0.0;         ///< process CPU time of those cycles (all threads)
+  double setup_seconds = 0.0;       ///< wall-clock time of model load, module start, connection and warm-up
+  std::uint64_t cycles = 0;
+  std::uint64_t missed_answers = 0;
+  std::uint64_t bad_answers = 0;
+  std::uint64_t module_cycles = 0;  ///< packets the module answered (in-process), 0 otherwise
+  std::uint64_t module_watchdog = 0;
+  std::string final_state;          ///< module state at the end ("" for no module)
+  bool lock_step = true;
+  double physics_dt = 0.0, period = 0.0;
+  std::uint64_t seed = 0;
+  double realtimeFactor() const noexcept { return wall_seconds > 0.0 ? sim_seconds / wall_seconds : 0.0; }
+};
+
+/// Run one scenario. Throws std::runtime_error if the module does not connect or does not stand up, and
+/// std::invalid_argument for bad parameters.
+RunResult runScenario(const Scenario& s, const RunOptions& options);
+
+/// trace.csv: one header line, one line per TraceRow (columns named in the header).
+void writeTraceCsv(const RunResult& r, std::ostream& out);
+/// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
+/// realtime_factor, missed_answers; plus the scenario metrics, see metricsJson in scenario.cpp).
+void writeMetricsJson(const RunResult& r, std::ostream& out);
+/// One summary line (no newline).
+std::string summaryLine(const RunResult& r);
+
+}  // namespace naowalk::sim
