@@ -40,7 +40,9 @@ naowalk_warnings(naowalk_sim)
 if(TARGET naowalk::module)
   target_sources(naowalk_sim PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/device_server.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/scenario.cpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/scenario.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/experiments.cpp)
   target_link_libraries(naowalk_sim PUBLIC naowalk::module)
   target_compile_definitions(naowalk_sim PUBLIC NAOWALK_SIM_HAS_SERVER=1)
 endif()

@@ -1,0 +1,306 @@
+#include "closed_loop.hpp"  // src/sim (not installed)
+
+#include "naowalk/module/lola.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+
+namespace naowalk::sim {
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("LoopConfig: " + what);
+}
+
+double rollOf(const Eigen::Matrix3d& R) { return std::atan2(R(2, 1), R(2, 2)); }
+double pitchOf(const Eigen::Matrix3d& R) { return std::asin(std::clamp(-R(2, 0), -1.0, 1.0)); }
+double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+// The module's conversion path (locomotion_module.cpp): raw LoLA fields → packet → SI frame.
+SensorFrame frameFrom(const RawSensors& s, double time) noexcept {
+  module::LolaSensorPacket p;
+  p.accelerometer = s.accelerometer;
+  p.gyroscope = s.gyroscope;
+  p.angles = s.angles;
+  p.fsr = s.fsr;
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    p.position[i] = static_cast<float>(s.position[i]);
+    p.stiffness[i] = static_cast<float>(s.stiffness[i]);
+  }
+  return module::toSensorFrame(p, time);
+}
+
+// Engine command → actuator packet → command, float32 on the way like the wire.
+MotorCommand throughWire(const MotorCommand& c) noexcept {
+  module::LolaActuatorPacket a;
+  module::toActuatorPacket(c, a);
+  return module::toMotorCommand(a);
+}
+
+struct PendingPush {
+  LoopPush spec;
+  bool scheduled = false;
+  double start = 0.0;  // scenario time, once known
+  bool applied = false;
+  double force_y = 0.0;  // N, world y, once applied
+};
+
+}  // namespace
+
+const char* directionName(LoopPush::Direction d) noexcept {
+  switch (d) {
+    case LoopPush::Direction::Left: return "left";
+    case LoopPush::Direction::Support: return "support";
+    case LoopPush::Direction::Swing: return "swing";
+  }
+  return "?";
+}
+
+void validate(const LoopConfig& c) {
+  require(std::isfinite(c.warmup) && c.warmup >= 0.0 && c.warmup <= 10.0,
+          "warmup must be in [0, 10] s, got " + std::to_string(c.warmup));
+  require(std::isfinite(c.seconds) && c.seconds > 0.0 && c.seconds <= 120.0,
+          "seconds must be in (0, 120] s, got " + std::to_string(c.seconds));
+  require(std::isfinite(c.initial_roll) && std::fabs(c.initial_roll) <= 1.0,
+          "initial_roll must be within ±1 rad, got " + std::to_string(c.initial_roll));
+  require(std::isfinite(c.walk_start), "walk_start must be finite");
+  require(std::isfinite(c.stop_after_fall) && c.stop_after_fall >= 0.0 && c.stop_after_fall <= 10.0,
+          "stop_after_fall must be in [0, 10] s, got " + std::to_string(c.stop_after_fall));
+  require(static_cast<int>(c.pushes.size()) <= SimRobot::kMaxPushes,
+          "at most " + std::to_string(SimRobot::kMaxPushes) + " pushes");
+  for (const LoopPush& p : c.pushes) {
+    require(std::isfinite(p.impulse) && std::fabs(p.impulse) <= 100.0,
+            "push impulse must be within ±100 N·s, got " + std::to_string(p.impulse));
+    require(std::isfinite(p.duration) && p.duration > 0.0 && p.duration <= 5.0,
+            "push duration must be in (0, 5] s, got " + std::to_string(p.duration));
+    require(std::isfinite(p.height) && std::fabs(p.height) <= 0.5,
+            "push height must be within ±0.5 m, got " + std::to_string(p.height));
+    require(std::isfinite(p.time) && p.time >= 0.0, "push time must be ≥ 0 s");
+    require(std::isfinite(p.phase) && p.phase >= 0.0 && p.phase <= 5.0,
+            "push phase must be in [0, 5] s, got " + std::to_string(p.phase));
+  }
+}
+
+ClosedLoop::ClosedLoop(const SimParameters& sim, const std::string& model_path)
+    : sim_(sim), model_path_(model_path), robot_(std::make_unique<SimRobot>(sim, model_path)) {}
+
+ClosedLoop::~ClosedLoop() = default;
+
+LoopResult ClosedLoop::run(const LoopConfig& config) {
+  validate(config);
+  SimRobot& robot = *robot_;
+  const double T = sim_.control_period;
+  WalkingEngine::Parameters ep = config.engine;
+  ep.cycle_time = T;  // one clock: the device's
+  ep.balance = config.balance;
+  WalkingEngine engine(ep);
+  const JointArray pose = engine.standingPose();
+
+  LoopResult result;
+  const int cycles = static_cast<int>(std::lround(config.seconds / T));
+  if (config.record_trace) result.trace.reserve(static_cast<std::size_t>(cycles) + 1);
+  result.exchanges.reserve(static_cast<std::size_t>(config.seconds / 0.05) + 8);
+  result.applied_pushes.reserve(config.pushes.size());
+  std::vector<PendingPush> pushes;
+  pushes.reserve(config.pushes.size());
+  for (const LoopPush& p : config.pushes) pushes.push_back({p, !p.after_exchange, p.time});
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  robot.reset(pose);
+  std::uint64_t k = 0;  // engine cycle = the connection's cycle count (module convention)
+  MotorCommand command;
+  command.position = pose;
+
+  // One engine cycle on the latest frame; the command goes out to the robot.
+  auto engineCycle = [&](const WalkRequest& request) {
+    const SensorFrame frame = frameFrom(robot.sensors(), static_cast<double>(k) * T);
+    ++k;
+    command = throughWire(engine.step(frame, request));
+    robot.setCommand(command);
+  };
+
+  if (!config.fixed_pose && config.initial_roll == 0.0) {
+    const int warm = static_cast<int>(std::lround(config.warmup / T));
+    for (int i = 0; i < warm; ++i) {
+      engineCycle(WalkRequest::stand());
+      robot.stepControlPeriod();
+    }
+  } else {
+    JointArray stiff;
+    stiff.fill(1.0);
+    robot.setCommand(pose, stiff);
+  }
+  if (config.initial_roll != 0.0) {
+    // Released from a sole edge. The engine is not warmed up on the flat robot: a robot tilted by hand
+    // is tilted slowly and the gyro integration follows, but an instantaneous reset of a warmed-up engine
+    // would be invisible to it (θ wrong by the whole tilt until the accelerometer filter or a flat-contact
+    // zero reset corrects it, seconds later).
+    robot.reset(pose, config.initial_roll);
+    if (!config.fixed_pose) {
+      // The hand holding the robot on the edge before the release: `warmup` s of frames of the robot at
+      // rest in the tilted pose (gravity on the accelerometer, no rotation, the weight on the two outer
+      // FSRs of the foot it rests on), so the engine starts from a settled estimate. The simulator cannot
+      // provide these itself: right after a tilted reset its contacts are still building up and the
+      // accelerometer reads 0.4–1.4 g in odd directions for ~0.15 s, which the estimator would take
+      // as the initial attitude (0.34 rad instead of 0.1 rad measured; see the report).
+      RawSensors held = robot.sensors();
+      const Eigen::Matrix3d R = robot.truth().torso.linear();
+      const Eigen::Vector3d down = R.transpose() * Eigen::Vector3d(0.0, 0.0, -kGravity);
+      for (int i = 0; i < 3; ++i) {
+        held.accelerometer[static_cast<std::size_t>(i)] = static_cast<float>(down[i]);
+        held.gyroscope[static_cast<std::size_t>(i)] = 0.0f;
+      }
+      held.angles = {static_cast<float>(rollOf(R)), static_cast<float>(pitchOf(R))};
+      held.fsr.fill(0.0f);
+      const float kg = static_cast<float>(0.5 * robot.totalMass());
+      if (config.initial_roll > 0.0) held.fsr[5] = held.fsr[7] = kg;  // right foot FR, RR (outer side)
+      else held.fsr[0] = held.fsr[2] = kg;                              // left foot FL, RL (outer side)
+      // Held in open loop: a controller yielding to the hand for a whole second would have moved the
+      // commanded CoM far over the lower foot before the release. The configuration starts at the release.
+      engine.setBalanceMode(BalanceMode::Open);
+      const int warm = static_cast<int>(std::lround(config.warmup / T));
+      for (int i = 0; i < warm; ++i) {
+        const SensorFrame frame = frameFrom(held, static_cast<double>(k) * T);
+        ++k;
+        command = throughWire(engine.step(frame, WalkRequest::stand()));
+      }
+      engine.setBalanceMode(config.balance);
+      robot.setCommand(command);
+    }
+  }
+  const double t0 = robot.time();
+
+  double last_tte = engine.telemetry().time_to_exchange;
+  Side support_side = Side::Left;
+  bool fell = false;
+  double fall_time = -1.0;
+  for (int c = 0; c < cycles; ++c) {
+    const double now = robot.time() - t0;  // scenario time of the frame
+    const bool walk = config.walk_start >= 0.0 && now + 1e-9 >= config.walk_start;
+    if (!config.fixed_pose) engineCycle(walk ? WalkRequest::walkOnSpot() : WalkRequest::stand());
+    const Telemetry& tm = engine.telemetry();
+
+    // Support exchange: a new step began (time to exchange jumps up).
+    bool exchange = false;
+    if (!config.fixed_pose) {
+      exchange = tm.time_to_exchange > last_tte + 0.5 * T && tm.time_to_exchange < 100.0 && c > 0;
+      last_tte = tm.time_to_exchange;
+      const StepPlan& plan = engine.planner().plan();
+      const Step& st = plan[plan.indexAt(tm.time)];
+      if (st.support == Support::Left) support_side = Side::Left;
+      else if (st.support == Support::Right) support_side = Side::Right;
+      else support_side = tm.com_y.x() >= 0.0 ? Side::Left : Side::Right;
+      if (exchange) {
+        result.exchanges.push_back(now);
+        for (PendingPush& p : pushes)
+          if (!p.scheduled && now + 1e-9 >= p.spec.time) {
+            p.scheduled = true;
+            p.start = now + p.spec.phase;
+          }
+      }
+    }
+
+    // Pushes due this period (the period that starts now).
+    double push_fy = 0.0;
+    for (PendingPush& p : pushes) {
+      if (p.scheduled && !p.applied && p.start < now + T - 1e-9) {
+        const GroundTruth g = robot.truth();
+        const double yaw = yawOf(g.torso.linear());
+        const Eigen::Vector3d left(-std::sin(yaw), std::cos(yaw), 0.0);
+        double sign = p.spec.impulse >= 0.0 ? 1.0 : -1.0;
+        if (p.spec.direction != LoopPush::Direction::Left) {
+          const double toward_support = support_side == Side::Left ? 1.0 : -1.0;
+          sign = p.spec.direction == LoopPush::Direction::Support ? toward_support : -toward_support;
+        }
+        const Eigen::Vector3d force = left * (sign * std::fabs(p.spec.impulse) / p.spec.duration);
+        p.start = std::max(p.start, now);
+        robot.push(force, p.spec.height, p.start + t0, p.spec.duration);
+        p.applied = true;
+        p.force_y = force.y();
+        result.applied_pushes.emplace_back(p.start, force.y());
+      }
+      if (p.applied && now + T > p.start + 1e-9 && now < p.start + p.spec.duration - 1e-9) push_fy += p.force_y;
+    }
+
+    robot.stepControlPeriod();
+    const GroundTruth g = robot.truth();
+    if (g.fallen && !fell) {
+      fell = true;
+      fall_time = now + T;
+    }
+    if (config.record_trace) {
+      LoopRow r;
+      r.time = now + T;
+      r.com = g.com;
+      r.com_velocity = g.com_velocity;
+      r.zmp = g.zmp;
+      r.torso_roll = rollOf(g.torso.linear());
+      r.torso_pitch = pitchOf(g.torso.linear());
+      r.roll_rate = g.torso_angular_velocity.x();
+      r.gyro_x = robot.sensors().gyroscope[0];
+      r.sole_roll = g.sole_roll;
+      r.foot_force = g.foot_force;
+      for (int f = 0; f < 2; ++f) r.sole_z[static_cast<std::size_t>(f)] = g.sole[static_cast<std::size_t>(f)].translation().z();
+      r.fallen = g.fallen;
+      r.push_force_y = push_fy;
+      if (!config.fixed_pose) {
+        r.com_cmd = Eigen::Vector2d(tm.com_x.x(), tm.com_y.x());
+        r.zmp_ref = tm.zmp_reference;
+        r.support = static_cast<int>(tm.support);
+        r.exchange = exchange;
+        r.time_to_exchange = tm.time_to_exchange;
+        r.dt_s = tm.timing.dt_s;
+        r.dt_s_min = tm.timing.dt_s_min;
+        r.delay = tm.timing_active ? tm.timing.delay : 0.0;
+        r.delay_reason = tm.timing_active ? static_cast<int>(tm.timing.reason) : 0;
+        r.step_stretch = tm.step_stretch;
+        r.sole_angle = tm.estimate.sole_angle;
+        r.avc_offset = tm.avc.offset;
+        r.foot_cmd_z = {tm.left_foot.z(), tm.right_foot.z()};
+        // Servo deflection of the lateral chain (hip roll + ankle roll), from the command sent this
+        // cycle and the latest measurement (the measurement lags by the delay: only for diagnosis).
+        const RawSensors& s = robot.sensors();
+        r.roll_error = {command.position[index(Joint::LHipRoll)] + command.position[index(Joint::LAnkleRoll)] -
+                            s.position[index(Joint::LHipRoll)] - s.position[index(Joint::LAnkleRoll)],
+                        command.position[index(Joint::RHipRoll)] + command.position[index(Joint::RAnkleRoll)] -
+                            s.position[index(Joint::RHipRoll)] - s.position[index(Joint::RAnkleRoll)]};
+      }
+      result.trace.push_back(r);
+    }
+    if (fell && now + T >= fall_time + config.stop_after_fall - 1e-9) break;
+    result.sim_seconds = now + T;
+  }
+  result.fell = fell;
+  result.fall_time = fall_time;
+  if (!result.trace.empty()) result.sim_seconds = result.trace.back().time;
+  result.target_energy = engine.telemetry().target_energy;
+  result.target_energy_calibrated = engine.telemetry().target_energy_calibrated;
+  result.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return result;
+}
+
+void writeTraceCsv(std::ostream& out, const std::vector<LoopRow>& trace) {
+  out << "time,com_x,com_y,com_z,com_vy,zmp_x,zmp_y,com_cmd_x,com_cmd_y,zmp_ref_x,zmp_ref_y,torso_roll,"
+         "torso_pitch,roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,exchange,"
+         "time_to_exchange,dt_s,dt_s_min,delay,delay_reason,step_stretch,sole_angle,avc_offset,"
+         "push_force_y,fallen,sole_z_l,sole_z_r,foot_cmd_z_l,foot_cmd_z_r,roll_err_l,roll_err_r\n";
+  for (const LoopRow& r : trace) {
+    out << r.time << ',' << r.com.x() << ',' << r.com.y() << ',' << r.com.z() << ',' << r.com_velocity.y()
+        << ',' << r.zmp.x() << ',' << r.zmp.y() << ',' << r.com_cmd.x() << ',' << r.com_cmd.y() << ','
+        << r.zmp_ref.x() << ',' << r.zmp_ref.y() << ',' << r.torso_roll << ',' << r.torso_pitch << ','
+        << r.roll_rate << ',' << r.gyro_x << ',' << r.sole_roll[0] << ',' << r.sole_roll[1] << ','
+        << r.foot_force[0] << ',' << r.foot_force[1] << ',' << r.support << ',' << (r.exchange ? 1 : 0)
+        << ',' << std::min(r.time_to_exchange, 1e3) << ',' << std::min(r.dt_s, 1e3) << ','
+        << std::min(r.dt_s_min, 1e3) << ',' << r.delay << ',' << r.delay_reason << ',' << r.step_stretch
+        << ',' << r.sole_angle << ',' << r.avc_offset << ',' << r.push_force_y << ','
+        << (r.fallen ? 1 : 0) << ',' << r.sole_z[0] << ',' << r.sole_z[1] << ',' << r.foot_cmd_z[0] << ','
+        << r.foot_cmd_z[1] << ',' << r.roll_error[0] << ',' << r.roll_error[1] << '\n';
+  }
+}
+
+}  // namespace naowalk::sim

@@ -1,0 +1,182 @@
+// naowalk::sim experiments (issue 6) on the in-process closed loop (closed_loop.hpp): the paper's two
+// experiments (NOTES.md §4) and the push envelope, as metrics the scenario runner writes to metrics.json /
+// envelope.json and the regression tests check.
+//
+// Experiment 1 — tilt and release (paper Fig. 6). Standing (no steps, the MPC holds the ZMP midway
+// between the feet), released at rest on the right sole's outer edge, tilted by `tilt` rad.
+//   * first_rebound_reduction = 1 − P₂/P₁, P₁ = peak |roll rate| of the fall back toward flat (the first
+//     lobe of the ground-truth torso roll rate), P₂ = peak |roll rate| of the first rebound (the next lobe,
+//     opposite sign). A lobe is a run of samples of one sign with |ω| > kLobeDeadband.
+//   * settle_time_s: the first time from which on, until the end of the run, |roll rate| < rate_threshold
+//     and both soles lie flat (|sole roll| < flat_threshold and foot force > kFlatForce for both feet);
+//     −1 (JSON null) if never, or if the robot fell.
+//   * oscillations: lobes after the first whose peak |ω| exceeds rate_threshold (the rebounds).
+//   * largest recoverable tilt: bisection on the tilt (no fall within the run).
+//
+// Experiment 2 — push while walking on the spot (paper Figs. 7, 8). The paper's parameters are the engine
+// defaults (R/Q 1e-7, h 0.255 m, feet 0.1 m, K_c 0.5, 0.25 s steps, 5 % double support, ZMP offsets
+// 0.01 m inward / 0.005 m forward). Walk from t = 0, a lateral push of `impulse` N·s for 0.1 s at the
+// torso CoM height at `push_time`.
+//   * pace_recovery_time_s: step i starts at the support exchange e_i, lasts d_i = e_{i+1} − e_i; its
+//     lateral CoM amplitude A_i = ½(max − min) of the ground-truth CoM y over one gait cycle
+//     [e_i, e_{i+2}). A_nom = mean A_i of the cycles inside [1 s, push_time). The pace is back at the first
+//     exchange e_i ≥ push_time with d_i, d_{i+1}, d_{i+2} within 10 ms of the nominal step duration and
+//     A_i, A_{i+1}, A_{i+2} within 20 % of A_nom; the time is e_i − push_time (−1 / null: never, or fell).
+//   * delays: runs of consecutive cycles in which the step-timing rule delayed the exchange for the same
+//     reason: {time_s of the first, cycles, reason: edge-bound | halfway-rule | cap-reached}.
+//
+// The envelope: for each configuration (open, avc, timing, both) the largest impulse of a 0.1 s push at
+// the torso CoM height survived (bisection, resolution ≤ 0.05 N·s), toward the support-leg side and toward
+// the swing side, `phase` s after the first support exchange at or after `earliest`; plus the fixed-pose
+// standing robot (no controller; pushed at 0.5 s; the same value for every phase, "support" = toward −y,
+// "swing" = toward +y — the standing robot is symmetric). Survival: no fall within `survive` s after the
+// push. Tasks run in parallel on std::threads (one ClosedLoop each), with a progress bar on stderr.
+#pragma once
+
+#include "closed_loop.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace naowalk::sim {
+
+inline constexpr double kLobeDeadband = 0.02;  ///< rad/s, roll-rate lobes start above this
+inline constexpr double kFlatForce = 5.0;      ///< N, a flat sole must carry at least this
+
+// ------------------------------------------------------------------ experiment 1: tilt and release
+
+/// | name            | unit  | default | meaning                                              |
+/// |-----------------|-------|---------|------------------------------------------------------|
+/// | tilt            | rad   | 0.1     | initial tilt onto the right sole's outer edge, (0, 1] |
+/// | seconds         | s     | 4.0     | run length after the release                         |
+/// | rate_threshold  | rad/s | 0.1     | settled: |roll rate| below this                       |
+/// | flat_threshold  | rad   | 0.01    | settled: |sole roll| of both feet below this          |
+/// | engine          |       | paper   | WalkingEngine parameters                             |
+struct TiltReleaseOptions {
+  double tilt = 0.1;
+  double seconds = 4.0;
+  double rate_threshold = 0.1;
+  double flat_threshold = 0.01;
+  WalkingEngine::Parameters engine;
+};
+
+struct TiltReleaseMetrics {
+  BalanceMode balance = BalanceMode::Open;
+  double tilt_rad = 0.0;
+  bool fell = false;
+  double fall_peak = 0.0;     ///< rad/s, P₁
+  double rebound_peak = 0.0;  ///< rad/s, P₂
+  double first_rebound_reduction = 0.0;  ///< 1 − P₂/P₁ (fraction; < 0 if the rebound is faster)
+  double settle_time_s = -1.0;           ///< −1: never settled (JSON null)
+  int oscillations = 0;
+};
+
+/// Metrics of a tilt-release trace (pure function of the trace; exposed for tests).
+TiltReleaseMetrics analyseTiltRelease(const LoopResult& run, double tilt, double rate_threshold,
+                                      double flat_threshold);
+/// One tilt-release run in `mode`; the trace is returned in `out` if given.
+TiltReleaseMetrics tiltRelease(ClosedLoop& loop, BalanceMode mode, const TiltReleaseOptions& o,
+                               LoopResult* out = nullptr);
+/// Largest tilt [rad] released without a fall, by bisection in [0, hi] to `resolution`.
+double largestRecoverableTilt(ClosedLoop& loop, BalanceMode mode, TiltReleaseOptions o,
+                              double resolution = 0.005, double hi = 0.6);
+
+// ------------------------------------------------------------------ experiment 2: push walking on the spot
+
+/// | name       | unit | default | meaning                                                   |
+/// |------------|------|---------|-----------------------------------------------------------|
+/// | impulse    | N·s  | 2.0     | push impulse (0.1 s); > 0 toward the robot's left (+y)     |
+/// | duration   | s    | 0.1     | push duration                                             |
+/// | push_time  | s    | 2.5     | push start (paper: 2.5 s)                                 |
+/// | seconds    | s    | 7.0     | run length                                                |
+/// | engine     |      | paper   | WalkingEngine parameters (the paper's are the defaults)   |
+struct PushWalkOptions {
+  double impulse = 2.0;
+  double duration = 0.1;
+  double push_time = 2.5;
+  double seconds = 7.0;
+  WalkingEngine::Parameters engine;
+};
+
+struct DelayRecord {
+  double time_s = 0.0;  ///< scenario time of the first delayed cycle
+  int cycles = 0;       ///< consecutive delayed cycles
+  std::string reason;   ///< edge-bound | halfway-rule | cap-reached
+};
+
+struct PushWalkMetrics {
+  BalanceMode balance = BalanceMode::Open;
+  bool fell = false;
+  double fall_time_s = -1.0;
+  double push_impulse_ns = 0.0;
+  double push_time_s = 0.0;
+  double pace_recovery_time_s = -1.0;  ///< −1: never (JSON null)
+  std::vector<DelayRecord> delays;
+  double nominal_step_s = 0.25;
+  double nominal_amplitude_m = 0.0;    ///< A_nom
+  std::vector<double> exchanges;       ///< s
+};
+
+PushWalkMetrics analysePushWalk(const LoopResult& run, const PushWalkOptions& o, BalanceMode mode);
+PushWalkMetrics pushWalkOnSpot(ClosedLoop& loop, BalanceMode mode, const PushWalkOptions& o,
+                               LoopResult* out = nullptr);
+
+// ------------------------------------------------------------------ the push envelope
+
+/// | name       | unit | default                  | meaning                                        |
+/// |------------|------|--------------------------|------------------------------------------------|
+/// | phases     | s    | 0, 0.05, 0.10, 0.15, 0.20 | push start after the support exchange         |
+/// | resolution | N·s  | 0.05                     | bisection stops when hi − lo ≤ resolution      |
+/// | max_impulse| N·s  | 8                        | search ceiling                                 |
+/// | earliest   | s    | 2.5                      | the triggering exchange is the first at/after  |
+/// | survive    | s    | 3.0                      | no fall within this after the push start       |
+/// | threads    | –    | 0                        | worker threads (0: std::thread::hardware_concurrency) |
+/// | progress   | bool | true                     | progress bar on stderr                         |
+struct EnvelopeOptions {
+  std::vector<double> phases{0.0, 0.05, 0.10, 0.15, 0.20};
+  double resolution = 0.05;
+  double max_impulse = 8.0;
+  double earliest = 2.5;
+  double survive = 3.0;
+  int threads = 0;
+  bool progress = true;
+  bool include_fixed = true;
+  std::vector<BalanceMode> modes{BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
+                                 BalanceMode::Both};
+  WalkingEngine::Parameters engine;
+};
+
+struct EnvelopeCell {
+  std::string configuration;  ///< fixed | open | avc | timing | both
+  std::string direction;      ///< support | swing
+  double phase_s = 0.0;
+  double max_impulse_ns = 0.0;  ///< largest impulse survived (lower bisection bound)
+  double fall_impulse_ns = 0.0; ///< smallest impulse that fell (upper bound; max_impulse if none)
+  int runs = 0;
+};
+
+struct Envelope {
+  std::vector<EnvelopeCell> cells;
+  double wall_seconds = 0.0;
+  int runs = 0;
+  /// Mean of max_impulse_ns over the cells of one configuration (and direction, if not empty).
+  double mean(const std::string& configuration, const std::string& direction = "") const;
+};
+
+/// Does the robot survive a push of `impulse` N·s? (one run; exposed for tests and tools)
+bool survivesPush(ClosedLoop& loop, const std::string& configuration, LoopPush::Direction direction,
+                  double phase, double impulse, const EnvelopeOptions& o);
+Envelope pushEnvelope(const SimParameters& sim, const EnvelopeOptions& o);
+
+// ------------------------------------------------------------------ output
+
+/// metrics.json fragments with the issue's keys (an object without the surrounding scenario keys).
+std::string toJson(const TiltReleaseMetrics& m);
+std::string toJson(const PushWalkMetrics& m);
+/// envelope.json: {configuration: {direction: {phase_s: max_impulse_ns}}}.
+std::string envelopeJson(const Envelope& e);
+/// A Markdown table (rows: configuration × direction, columns: phases, mean) and the both/open ratios.
+std::string envelopeMarkdown(const Envelope& e);
+
+}  // namespace naowalk::sim

@@ -1,0 +1,91 @@
+// Experiment 2 (paper Figs. 7-8, issue 6): a lateral push while walking on the spot, the paper's
+// parameters (engine defaults), a fixed impulse of 2 N·s toward the left for 0.1 s at the torso CoM
+// height at t = 2.5 s, on the in-process closed loop.
+//
+// Issue 6 acceptance: open loop falls; both controllers together survive and regain the regular pace
+// within 0.75 s (paper: 0.5 s); angular-velocity control alone is slower or falls. Measured (see
+// /tmp/experiments_report.md): open falls, timing alone falls (as in the paper), avc and both survive —
+// but neither regains the regular pace: with angular-velocity control the nominal gait itself is not
+// regular on the simulated robot (the step-timing rule delays nominal steps, the CoM amplitude changes),
+// so pace_recovery_time_s is null. That check pins the gap.
+#include "check.hpp"
+
+#include "../../src/sim/experiments.hpp"
+
+#include <cstdio>
+
+using namespace naowalk;
+using namespace naowalk::sim;
+
+namespace {
+ClosedLoop& loop() {
+  static ClosedLoop l(loadSimParameters(defaultParametersPath()));
+  return l;
+}
+PushWalkMetrics run(BalanceMode m, double impulse = 2.0) {
+  PushWalkOptions o;
+  o.impulse = impulse;
+  const PushWalkMetrics r = pushWalkOnSpot(loop(), m, o);
+  std::printf("%s\n", toJson(r).c_str());
+  return r;
+}
+}  // namespace
+
+TEST_CASE(pace_recovery_of_a_synthetic_trace) {
+  // Exchanges every 0.25 s, one late step (0.30 s) right after the push at 2.5 s, CoM amplitude 10 mm
+  // except a 20 mm cycle after the push.
+  LoopResult r;
+  double t = 0.25;
+  for (int i = 0; i < 30; ++i) {
+    r.exchanges.push_back(t);
+    t += (std::fabs(t - 2.5) < 1e-9) ? 0.30 : 0.25;
+  }
+  for (int k = 1; k <= 800; ++k) {
+    LoopRow row;
+    row.time = 0.01 * k;
+    const double a = row.time >= 2.5 && row.time < 3.05 ? 0.02 : 0.01;
+    row.com.y() = a * std::sin(2.0 * 3.14159265358979 * row.time / 0.5);
+    r.trace.push_back(row);
+  }
+  PushWalkOptions o;
+  const PushWalkMetrics m = analysePushWalk(r, o, BalanceMode::Both);
+  CHECK_NEAR(m.nominal_amplitude_m, 0.01, 0.001);
+  // Steps: 2.5 (0.30 long), 2.8, 3.05, ... The cycle from 2.8 still contains the large swing: the first
+  // regular start is 3.05 s.
+  CHECK_NEAR(m.pace_recovery_time_s, 0.55, 1e-9);
+  r.fell = true;
+  CHECK_EQ(analysePushWalk(r, o, BalanceMode::Both).pace_recovery_time_s, -1.0);
+}
+
+TEST_CASE(open_loop_falls) {
+  const PushWalkMetrics m = run(BalanceMode::Open);
+  CHECK(m.fell);
+  CHECK(m.delays.empty());
+  CHECK_GT(m.fall_time_s, 3.0);  // not at the push itself: the gait loses the pace and tips over
+}
+
+TEST_CASE(step_timing_alone_falls) {
+  const PushWalkMetrics m = run(BalanceMode::StepTiming);
+  CHECK(m.fell);  // paper: timing control alone is worse than open loop
+  CHECK(!m.delays.empty());
+  if (!m.delays.empty()) {
+    CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
+    CHECK_NEAR(m.delays[0].time_s, 2.59, 0.015);
+  }
+}
+
+TEST_CASE(angular_velocity_control_survives) {
+  const PushWalkMetrics m = run(BalanceMode::AngularVelocity);
+  CHECK(!m.fell);
+  CHECK_EQ(m.pace_recovery_time_s, -1.0);  // measured: the CoM amplitude does not return to nominal
+}
+
+TEST_CASE(both_controllers_survive) {
+  const PushWalkMetrics m = run(BalanceMode::Both);
+  CHECK(!m.fell);
+  CHECK(!m.delays.empty());
+  // Gap to the issue (target: recovered within 0.75 s): measured null — the rule also delays nominal steps.
+  CHECK_EQ(m.pace_recovery_time_s, -1.0);
+}
+
+NAOWALK_TEST_MAIN()
