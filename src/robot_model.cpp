@@ -163,20 +163,57 @@ void allLinkPoses(const JointArray& q, LinkPoses& out) noexcept {
   }
 }
 
+namespace {
+
+/// Rotation by `angle` about a unit axis: elementary rotations for the coordinate axes (every Nao joint but
+/// HipYawPitch), Rodrigues otherwise. One sincos each; this is the hot path of the torso placement.
+Eigen::Matrix3d axisRotation(const std::array<double, 3>& axis, double angle) noexcept {
+  const double c = std::cos(angle), s = std::sin(angle);
+  Eigen::Matrix3d R;
+  if (axis[0] == 1.0 && axis[1] == 0.0 && axis[2] == 0.0) {
+    R << 1, 0, 0, 0, c, -s, 0, s, c;
+  } else if (axis[0] == 0.0 && axis[1] == 1.0 && axis[2] == 0.0) {
+    R << c, 0, s, 0, 1, 0, -s, 0, c;
+  } else if (axis[0] == 0.0 && axis[1] == 0.0 && axis[2] == 1.0) {
+    R << c, -s, 0, s, c, 0, 0, 0, 1;
+  } else {
+    const Eigen::Vector3d a(axis[0], axis[1], axis[2]);
+    Eigen::Matrix3d K;
+    K << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+    R = Eigen::Matrix3d::Identity() + s * K + (1.0 - c) * K * K;
+  }
+  return R;
+}
+
+}  // namespace
+
 Eigen::Vector3d massMoment(const JointArray& q, Link first, Link last) noexcept {
   const std::size_t begin = idx(first), end = std::min(idx(last) + 1, kMassLinkCount);
-  LinkPoses poses;  // only [begin, end) is filled; parents outside the range are the torso
+  // Frames as rotation + translation (cheaper than 4×4 products); only [begin, end) is filled, and a
+  // parent outside the range is the torso (identity).
+  std::array<Eigen::Matrix3d, kMassLinkCount> R;
+  std::array<Eigen::Vector3d, kMassLinkCount> p;
   Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
   for (std::size_t i = begin; i < end; ++i) {
     const LinkInfo& info = nao::kLinks[i];
     const std::size_t parent = idx(info.parent);
-    if (i == idx(Link::Torso))
-      poses[i] = Eigen::Isometry3d::Identity();
-    else if (parent < begin)  // child of the torso, which is outside the range
-      poses[i] = localTransform(info, q);
-    else
-      poses[i] = poses[parent] * localTransform(info, q);
-    weighted += info.mass * (poses[i] * Eigen::Vector3d(info.com[0], info.com[1], info.com[2]));
+    const Eigen::Vector3d origin(info.origin[0], info.origin[1], info.origin[2]);
+    Eigen::Matrix3d local = Eigen::Matrix3d::Identity();
+    if (info.joint >= 0) {
+      const double a = q[static_cast<std::size_t>(info.joint)];
+      local = axisRotation(info.axis, std::isfinite(a) ? a : 0.0);  // same non-finite rule as linkPose
+    }
+    if (i == idx(Link::Torso)) {
+      R[i].setIdentity();
+      p[i].setZero();
+    } else if (parent < begin) {  // child of the torso, which is outside the range
+      R[i] = local;
+      p[i] = origin;
+    } else {
+      R[i] = R[parent] * local;
+      p[i] = p[parent] + R[parent] * origin;
+    }
+    weighted += info.mass * (p[i] + R[i] * Eigen::Vector3d(info.com[0], info.com[1], info.com[2]));
   }
   return weighted;
 }
