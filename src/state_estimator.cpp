@@ -39,6 +39,9 @@ StateEstimator::StateEstimator(const Parameters& p) : params_(p) {
           "finite and > 0 s");
   require(finite(p.still_gyro) && p.still_gyro > 0.0, "still_gyro", "finite and > 0 rad/s");
   require(finite(p.still_accel) && p.still_accel > 0.0, "still_accel", "finite and > 0 m/s^2");
+  require(p.init_cycles >= 1 && p.init_cycles <= 50, "init_cycles", "in [1, 50]");
+  require(p.init_timeout_cycles >= p.init_cycles && p.init_timeout_cycles <= 100000, "init_timeout_cycles",
+          "in [init_cycles, 100000]");
   require(finite(p.max_gyro) && p.max_gyro > 0.0, "max_gyro", "finite and > 0 rad/s");
   require(finite(p.max_accel) && p.max_accel > kGravity, "max_accel", "finite and > 9.81 m/s^2");
   require(finite(p.max_fsr) && p.max_fsr > 0.0, "max_fsr", "finite and > 0 N");
@@ -74,6 +77,9 @@ void StateEstimator::reset() noexcept {
   orient_hist_.fill(Eigen::Vector2d::Zero());
   orient_head_ = 0;
   flat_count_ = {{0, 0}};
+  init_run_ = 0;
+  init_seen_ = 0;
+  init_sum_.setZero();
   have_com_ = false;
   com_side_ = Side::Left;
   com_raw_prev_.setZero();
@@ -252,21 +258,36 @@ void StateEstimator::updateOrientation(const SensorFrame& s, const EstimatorInpu
     st.pitch = std::clamp(st.pitch + dt * pitch_dot, -M_PI / 2, M_PI / 2);
   }
 
-  if (accel_ok && std::fabs(a_norm - g) < params_.accel_gate) {
-    // Tilt from the proper acceleration f = Rᵀ(0, 0, g) = g(−sin p, sin r cos p, cos r cos p).
-    const Eigen::Vector3d& a = s.accelerometer;
-    const double roll_a = std::atan2(a.y(), a.z());
-    const double pitch_a = std::atan2(-a.x(), std::hypot(a.y(), a.z()));
-    if (!st.initialised) {
-      st.roll = roll_a;
-      st.pitch = pitch_a;
+  // Tilt from the proper acceleration f = Rᵀ(0, 0, g) = g(−sin p, sin r cos p, cos r cos p).
+  auto tiltOf = [](const Eigen::Vector3d& a, double& roll, double& pitch) {
+    roll = std::atan2(a.y(), a.z());
+    pitch = std::atan2(-a.x(), std::hypot(a.y(), a.z()));
+  };
+  if (!st.initialised) {
+    // Initialise only from a run of frames at rest (see the header): the mean of init_cycles of them.
+    ++init_seen_;
+    const bool resting = gyro_ok && accel_ok && std::fabs(a_norm - g) < params_.still_accel &&
+                         s.gyro.cwiseAbs().maxCoeff() < params_.still_gyro;
+    init_run_ = resting ? init_run_ + 1 : 0;
+    init_sum_ = resting ? Eigen::Vector3d(init_sum_ + s.accelerometer) : Eigen::Vector3d::Zero();
+    const bool timeout = init_seen_ >= params_.init_timeout_cycles && accel_ok &&
+                         std::fabs(a_norm - g) < params_.accel_gate;
+    if (init_run_ >= params_.init_cycles || timeout) {
+      tiltOf(init_run_ >= params_.init_cycles ? Eigen::Vector3d(init_sum_ / init_run_) : s.accelerometer,
+             st.roll, st.pitch);
       st.initialised = true;
-    } else {
-      // Complementary filter (time constant accel_time_constant).
-      const double w = lowPassWeight(dt, params_.accel_time_constant);
-      st.roll = wrapAngle(st.roll + w * wrapAngle(roll_a - st.roll));
-      st.pitch += w * (pitch_a - st.pitch);
+      st.accel_used = true;
     }
+    return;
+  }
+  if (accel_ok && std::fabs(a_norm - g) < params_.accel_gate) {
+    const Eigen::Vector3d& a = s.accelerometer;
+    double roll_a = 0.0, pitch_a = 0.0;
+    tiltOf(a, roll_a, pitch_a);
+    // Complementary filter (time constant accel_time_constant).
+    const double w = lowPassWeight(dt, params_.accel_time_constant);
+    st.roll = wrapAngle(st.roll + w * wrapAngle(roll_a - st.roll));
+    st.pitch += w * (pitch_a - st.pitch);
     st.accel_used = true;
   }
 }

@@ -233,12 +233,26 @@ double WalkingEngine::modelTargetEnergy() const {
 }
 
 Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, double t) noexcept {
-  // Which foot the sole angle and the measured CoM refer to: the support foot; while standing, the foot
-  // the commanded CoM is closer to (both soles tip together then).
+  // Which foot the sole angle and the measured CoM refer to: the support foot. While standing, the foot
+  // that carries clearly more of the measured weight (> 60 % of the FSR total): that is the foot the robot
+  // pivots on when it tips (paper §4.1, the tilt-and-release experiment). Only when the load is shared
+  // (both soles flat, θ ≈ 0 either way) the foot the commanded CoM is closer to. (Choosing by the
+  // commanded CoM alone made the angular-velocity controller chatter on a robot resting on one sole edge:
+  // its own CoM shift flipped the reference foot, and with it the sole-angle zero, every few cycles.)
   Side side = current.support == Support::Right ? Side::Right : Side::Left;
-  if (current.support == Support::Double)
-    side = std::fabs(state_y_.x() - current.left.y) <= std::fabs(state_y_.x() - current.right.y) ? Side::Left
-                                                                                                : Side::Right;
+  if (current.support == Support::Double) {
+    double fl = 0.0, fr = 0.0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      fl += finite(sensors.fsr[i]) ? std::max(0.0, sensors.fsr[i]) : 0.0;
+      fr += finite(sensors.fsr[i + 4]) ? std::max(0.0, sensors.fsr[i + 4]) : 0.0;
+    }
+    const double total = fl + fr;
+    if (total > params_.estimator.contact_on && fl > 0.6 * total) side = Side::Left;
+    else if (total > params_.estimator.contact_on && fr > 0.6 * total) side = Side::Right;
+    else
+      side = std::fabs(state_y_.x() - current.left.y) <= std::fabs(state_y_.x() - current.right.y) ? Side::Left
+                                                                                                  : Side::Right;
+  }
   EstimatorInput in;
   // Measured legs; the upper body is taken at its commanded, fixed pose (the walk never moves it), which
   // halves the cost of the measured CoM.
@@ -260,8 +274,17 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   if (current.support == Support::Double || t < current.swingBegin()) return;
   const EstimatedState& e = telemetry_.estimate;
   StepTimingInput in;
-  in.com_y = e.com.y();  // measured, relative to the support sole point (the pendulum origin)
-  in.com_vy = e.com_velocity.y();
+  // Measured CoM relative to the support sole point (the pendulum origin). The measurement shows the
+  // robot lag_cycles ago (paper §4.1: four 10 ms cycles) plus the low-pass of the estimator, while the
+  // scheduled time to exchange Δt_sch is counted from now: the rule compares the two only once the state
+  // is carried forward over that lag, on the same LIPM about the same pivot the rule itself uses (Eqs.
+  // 12–14: y(t+L) = y cosh kL + ẏ/k sinh kL). Without it the 45 % rule and the edge bound judged a
+  // ~50 ms old CoM and delayed almost every undisturbed step on the simulated robot.
+  const double lead = params_.lag_cycles * params_.cycle_time + params_.estimator.com_time_constant;
+  const double k = timing_.k();
+  const double ch = std::cosh(k * lead), sh = std::sinh(k * lead);
+  in.com_y = e.com.y() * ch + e.com_velocity.y() / k * sh;
+  in.com_vy = e.com.y() * k * sh + e.com_velocity.y() * ch;
   in.step_y = current.supportFoot().relative(current.swing_target).y;
   in.support = current.support == Support::Left ? Side::Left : Side::Right;
   in.time_to_exchange = current.t_end - t;

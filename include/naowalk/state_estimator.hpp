@@ -7,7 +7,12 @@
 //
 // * Torso roll/pitch: gyro integration (Euler-rate form) fused with the accelerometer tilt in a
 //   complementary filter of time constant `accel_time_constant`; the accelerometer is used only while
-//   ||a| − g| < accel_gate (it sees the body's own accelerations while walking). Gyro bias: a first-order
+//   ||a| − g| < accel_gate (it sees the body's own accelerations while walking). Initialisation takes the
+//   mean tilt of `init_cycles` consecutive frames at rest (||a| − g| < still_accel and |ω| < still_gyro
+//   on every axis): a single frame within accel_gate can still point anywhere while the robot bounces
+//   (a simulated robot dropped on a sole edge gave 0.34 rad for a 0.1 rad tilt). Until then the gyro is
+//   integrated from zero; if no run of resting frames comes within init_timeout_cycles, the first frame
+//   within accel_gate initialises it (never left uninitialised on a robot that never rests). Gyro bias: a first-order
 //   average of the gyro (`bias_time_constant`) while the engine says it stands still AND the IMU agrees
 //   (|ω − b| < still_gyro, ||a| − g| < still_accel).
 // * Foot contact per foot: total FSR force with hysteresis (on above `contact_on`, off below
@@ -47,6 +52,8 @@
 // | bias_time_constant     | s      | 1.0     | gyro-bias averaging τ while standing still                   |
 // | still_gyro             | rad/s  | 0.1     | |ω − b| below this (each axis) counts as still               |
 // | still_accel            | m/s²   | 0.3     | ||a| − g| below this counts as still                         |
+// | init_cycles            | –      | 3       | consecutive resting frames averaged to initialise the tilt, 1 … 50 |
+// | init_timeout_cycles    | –      | 100     | after this many frames, initialise from any frame within accel_gate |
 // | max_gyro               | rad/s  | 8.7     | valid gyro range per axis (≈ 500 °/s, nao-facts §4)          |
 // | max_accel              | m/s²   | 40      | valid accelerometer range per axis (2 g sensor, margin)      |
 // | max_fsr                | N      | 60      | valid FSR range [−fsr_tolerance, max_fsr] (25 N rated)       |
@@ -150,6 +157,8 @@ class StateEstimator {
     double bias_time_constant = 1.0;
     double still_gyro = 0.1;
     double still_accel = 0.3;
+    int init_cycles = 3;
+    int init_timeout_cycles = 100;
     double max_gyro = 8.7;
     double max_accel = 40.0;
     double max_fsr = 60.0;
@@ -208,6 +217,11 @@ class StateEstimator {
   int orient_head_ = 0;
 
   std::array<int, 2> flat_count_{{0, 0}};
+
+  // initialisation: running sums of the resting frames in the current run, frames seen so far
+  int init_run_ = 0;
+  int init_seen_ = 0;
+  Eigen::Vector3d init_sum_ = Eigen::Vector3d::Zero();
 
   // CoM differentiator
   bool have_com_ = false;

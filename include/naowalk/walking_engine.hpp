@@ -88,7 +88,7 @@ class WalkingEngine {
   /// | mpc.* | | | PreviewMpc::Parameters (r_over_q, horizon; T and h come from above) |
   /// | planner.* | | | FootstepPlanner::Parameters |
   /// | zmp.* | | | ZmpReference::Parameters |
-  /// | swing.* | | | SwingFootTrajectory::Parameters |
+  /// | swing.* | | | SwingFootTrajectory::Parameters (engine default step_height 0.006 m, see below) |
   /// | kinematics.* | | | LegKinematics::Parameters |
   /// | estimator.* | | | StateEstimator::Parameters (cycle_time is taken from above) |
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
@@ -107,7 +107,11 @@ class WalkingEngine {
     PreviewMpc::Parameters mpc;
     FootstepPlanner::Parameters planner;
     ZmpReference::Parameters zmp;
-    SwingFootTrajectory::Parameters swing;
+    /// Step height 6 mm (the component's own default is 15 mm): on the simulated Nao a 15 mm lift made the
+    /// walk on the spot rock over the sole edges every step (loaded sole roll 0.086 rad; the vertical
+    /// acceleration of the swing leg is outside the cart-table model) and with it the measured CoM that the
+    /// balance controllers use; 5–6 mm keeps the soles flat (0.019 rad). Not a paper parameter (issue 6).
+    SwingFootTrajectory::Parameters swing{0.006};
     LegKinematics::Parameters kinematics;
     StateEstimator::Parameters estimator;
     AngularVelocityController::Parameters avc;

@@ -123,8 +123,8 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
     robot.setCommand(command);
   };
 
+  const int warm = static_cast<int>(std::lround(config.warmup / T));
   if (!config.fixed_pose && config.initial_roll == 0.0) {
-    const int warm = static_cast<int>(std::lround(config.warmup / T));
     for (int i = 0; i < warm; ++i) {
       engineCycle(WalkRequest::stand());
       robot.stepControlPeriod();
@@ -135,42 +135,24 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
     robot.setCommand(pose, stiff);
   }
   if (config.initial_roll != 0.0) {
-    // Released from a sole edge. The engine is not warmed up on the flat robot: a robot tilted by hand
-    // is tilted slowly and the gyro integration follows, but an instantaneous reset of a warmed-up engine
-    // would be invisible to it (θ wrong by the whole tilt until the accelerometer filter or a flat-contact
-    // zero reset corrects it, seconds later).
+    // Released from a sole edge, as in the paper's experiment: the robot stands with the engine running,
+    // a hand tilts it onto the edge, holds it and lets go. SimRobot::reset(pose, roll) settles the tilted
+    // robot held (contacts loaded); the hand keeps holding it while the engine warms up on the real
+    // sensor frames (estimator initialised from resting frames, gyro bias averaged, and — unless
+    // hold_open_loop — the configuration already acting, as it would while the experimenter holds the
+    // robot); then it lets go at scenario time 0. (The engine is not warmed up on the flat robot and then
+    // tilted: an instantaneous reset would be invisible to its gyro integration.)
     robot.reset(pose, config.initial_roll);
+    robot.setHeld(true);
     if (!config.fixed_pose) {
-      // The hand holding the robot on the edge before the release: `warmup` s of frames of the robot at
-      // rest in the tilted pose (gravity on the accelerometer, no rotation, the weight on the two outer
-      // FSRs of the foot it rests on), so the engine starts from a settled estimate. The simulator cannot
-      // provide these itself: right after a tilted reset its contacts are still building up and the
-      // accelerometer reads 0.4–1.4 g in odd directions for ~0.15 s, which the estimator would take
-      // as the initial attitude (0.34 rad instead of 0.1 rad measured; see the report).
-      RawSensors held = robot.sensors();
-      const Eigen::Matrix3d R = robot.truth().torso.linear();
-      const Eigen::Vector3d down = R.transpose() * Eigen::Vector3d(0.0, 0.0, -kGravity);
-      for (int i = 0; i < 3; ++i) {
-        held.accelerometer[static_cast<std::size_t>(i)] = static_cast<float>(down[i]);
-        held.gyroscope[static_cast<std::size_t>(i)] = 0.0f;
-      }
-      held.angles = {static_cast<float>(rollOf(R)), static_cast<float>(pitchOf(R))};
-      held.fsr.fill(0.0f);
-      const float kg = static_cast<float>(0.5 * robot.totalMass());
-      if (config.initial_roll > 0.0) held.fsr[5] = held.fsr[7] = kg;  // right foot FR, RR (outer side)
-      else held.fsr[0] = held.fsr[2] = kg;                              // left foot FL, RL (outer side)
-      // Held in open loop: a controller yielding to the hand for a whole second would have moved the
-      // commanded CoM far over the lower foot before the release. The configuration starts at the release.
-      engine.setBalanceMode(BalanceMode::Open);
-      const int warm = static_cast<int>(std::lround(config.warmup / T));
+      if (config.hold_open_loop) engine.setBalanceMode(BalanceMode::Open);
       for (int i = 0; i < warm; ++i) {
-        const SensorFrame frame = frameFrom(held, static_cast<double>(k) * T);
-        ++k;
-        command = throughWire(engine.step(frame, WalkRequest::stand()));
+        engineCycle(WalkRequest::stand());
+        robot.stepControlPeriod();
       }
       engine.setBalanceMode(config.balance);
-      robot.setCommand(command);
     }
+    robot.setHeld(false);
   }
   const double t0 = robot.time();
 

@@ -12,11 +12,11 @@
 //   2. Warm-up: `warmup` s of engine cycles standing (estimator initialised, gyro bias averaged), as
 //      the module's ramp does; not part of the trace. The engine clock keeps running afterwards.
 //   3. Scenario time 0: if initial_roll ≠ 0, SimRobot::reset(pose, initial_roll) tilts the robot onto a
-//      sole's outer edge and releases it at rest. The warm-up then happens in the tilted pose instead:
-//      `warmup` s of frames of the robot held at rest there (gravity on the accelerometer, zero gyro, the
-//      weight on the outer FSRs of that foot), like a hand holding it before the release. (An instantaneous
-//      tilt of an engine warmed up on the flat robot would be invisible to its gyro integration, and the
-//      simulator's own first frames after a tilted reset are not at rest: contacts still build up.)
+//      sole's outer edge (settled held, contacts loaded). The warm-up then happens in the tilted pose
+//      instead, with the simulated hand holding the torso (SimRobot::setHeld): `warmup` s of engine cycles
+//      on the real sensor frames, in the run's configuration (hold_open_loop: in open loop, the
+//      configuration starts at the release), then the hand lets go. (An instantaneous tilt of an engine
+//      warmed up on the flat robot would be invisible to its gyro integration.)
 //   4. `seconds` of cycles. The walk request is Stand before `walk_start` (< 0: never) and WalkOnSpot from
 //      it on. A push is handed to the SimRobot when due (see LoopPush). A fall (GroundTruth::fallen)
 //      ends the run `stop_after_fall` s later.
@@ -38,6 +38,7 @@
 // | warmup          | s    | 1.0     | standing engine cycles before scenario time 0 (tilted: held frames), [0, 10] |
 // | seconds         | s    | 6.0     | scenario length, (0, 120]                                        |
 // | initial_roll    | rad  | 0       | ≠ 0: released tilted on a sole edge at time 0 (> 0: onto the right sole) |
+// | hold_open_loop  | bool | false   | tilted: the engine runs open loop while held, the configuration from the release |
 // | walk_start      | s    | 0       | walk on the spot from this scenario time; < 0: stand throughout  |
 // | stop_after_fall | s    | 0.5     | simulated after a fall before the run ends, [0, 10]              |
 // | record_trace    | bool | true    | keep one LoopRow per cycle                                       |
@@ -85,6 +86,7 @@ struct LoopConfig {
   double warmup = 1.0;
   double seconds = 6.0;
   double initial_roll = 0.0;
+  bool hold_open_loop = false;
   double walk_start = 0.0;
   double stop_after_fall = 0.5;
   bool record_trace = true;

@@ -52,12 +52,14 @@ inline constexpr double kFlatForce = 5.0;      ///< N, a flat sole must carry at
 /// | seconds         | s     | 4.0     | run length after the release                         |
 /// | rate_threshold  | rad/s | 0.1     | settled: |roll rate| below this                       |
 /// | flat_threshold  | rad   | 0.01    | settled: |sole roll| of both feet below this          |
+/// | hold_open_loop  | bool  | false   | open loop while held, the configuration from the release |
 /// | engine          |       | paper   | WalkingEngine parameters                             |
 struct TiltReleaseOptions {
   double tilt = 0.1;
   double seconds = 4.0;
   double rate_threshold = 0.1;
   double flat_threshold = 0.01;
+  bool hold_open_loop = false;
   WalkingEngine::Parameters engine;
 };
 
@@ -99,7 +101,7 @@ struct PushWalkOptions {
   WalkingEngine::Parameters engine;
 };
 
-struct DelayRecord {
+struct PushDelay {
   double time_s = 0.0;  ///< scenario time of the first delayed cycle
   int cycles = 0;       ///< consecutive delayed cycles
   std::string reason;   ///< edge-bound | halfway-rule | cap-reached
@@ -112,7 +114,7 @@ struct PushWalkMetrics {
   double push_impulse_ns = 0.0;
   double push_time_s = 0.0;
   double pace_recovery_time_s = -1.0;  ///< −1: never (JSON null)
-  std::vector<DelayRecord> delays;
+  std::vector<PushDelay> delays;
   double nominal_step_s = 0.25;
   double nominal_amplitude_m = 0.0;    ///< A_nom
   std::vector<double> exchanges;       ///< s
@@ -178,5 +180,37 @@ std::string toJson(const PushWalkMetrics& m);
 std::string envelopeJson(const Envelope& e);
 /// A Markdown table (rows: configuration × direction, columns: phases, mean) and the both/open ratios.
 std::string envelopeMarkdown(const Envelope& e);
+
+// ------------------------------------------------------------------ naowalk-sim entry point
+
+/// What `naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep` runs in process (no socket).
+/// | name     | unit | default | meaning                                                                |
+/// |----------|------|---------|------------------------------------------------------------------------|
+/// | out_dir  |      | –       | output directory (created)                                            |
+/// | balance  |      | all     | one configuration (has_balance), else every one the experiment compares |
+/// | tilt     | rad  | 0.1     | tilt-release: initial tilt (≤ 0: default)                              |
+/// | impulse  | N·s  | 3.0     | push-walk-on-spot: push impulse (NaN: default)                         |
+/// | seconds  | s    | default | run length (≤ 0: the experiment's default)                             |
+/// | threads  | –    | 0       | push-sweep worker threads (0: all cores)                               |
+/// | figures  | bool | true    | draw the PNGs with gnuplot when it is installed                         |
+struct ExperimentCliOptions {
+  std::string out_dir = ".";
+  bool has_balance = false;
+  BalanceMode balance = BalanceMode::Open;
+  double tilt = 0.0;
+  double impulse = 3.0;
+  double seconds = 0.0;
+  int threads = 0;
+  bool figures = true;
+  SimParameters sim;
+  WalkingEngine::Parameters engine;
+};
+/// Is `name` one of the experiments above?
+bool isExperiment(const std::string& name);
+/// Run it: writes metrics.json (the keys at the top level for the configuration with the
+/// controller — avc / both — or the one given, every configuration under "configurations"),
+/// trace_<configuration>.csv, the figures, and for push-sweep envelope.json and envelope.md. Prints a
+/// summary on stdout. Returns 0. Throws on bad options or I/O errors.
+int runExperimentCli(const std::string& name, const ExperimentCliOptions& o);
 
 }  // namespace naowalk::sim

@@ -236,6 +236,7 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
       if (further || (std::fabs(v.y() - pivot.y()) <= 1e-12 && v.z() < pivot.z())) pivot = v;
     }
     const Eigen::AngleAxisd rx(initial_roll, Eigen::Vector3d::UnitX());
+    hold_pivot_ = pivot;
     p_torso = pivot + rx * (p_torso - pivot);
     q_torso = (Eigen::Quaterniond(rx) * q_torso).normalized();
     setRoot(p_torso, q_torso);
@@ -248,6 +249,7 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
     for (const auto& v : c) zmin = std::min(zmin, v.z());
   }
   p_torso.z() -= zmin;
+  hold_pivot_.z() -= zmin;
   setRoot(p_torso, q_torso);
   mj_forward(m, d);
 
@@ -261,9 +263,28 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   fallen_ = false;
   warning_ = false;
 
-  if (initial_roll == 0.0 && params_.settle_time > 0.0) {
+  held_ = false;
+  if (params_.settle_time > 0.0) {
+    // Tilted: the hand holds the robot on the edge while the servos sag and the contacts load, so the
+    // robot is released at rest on loaded contacts (valid accelerometer and FSR frames from time 0).
+    if (initial_roll != 0.0) setHeld(true);
     const int periods = static_cast<int>(std::ceil(params_.settle_time / params_.control_period - 1e-9));
-    for (int k = 0; k < periods; ++k) physicsPeriod(hold, true);
+    const int foot = initial_roll > 0.0 ? 1 : 0;
+    for (int k = 0; k < periods; ++k) {
+      physicsPeriod(hold, true);
+      if (initial_roll != 0.0) {
+        // Under the weight on its edge the leg's roll servos yield (~0.05 rad at kp 80): the hand turns the
+        // robot further about the edge until the *sole* rests at initial_roll (integral action on the sole
+        // roll), since the tilt is the sole's angle to the floor.
+        const Eigen::Matrix3d Rs = poseFrom(d->site_xpos + 3 * sole_site_[foot], d->site_xmat + 9 * sole_site_[foot]).linear();
+        const double delta = 0.05 * (initial_roll - std::atan2(Rs(2, 1), Rs(2, 2)));
+        const Eigen::AngleAxisd turn(delta, Eigen::Vector3d::UnitX());
+        held_orientation_ = turn.toRotationMatrix() * held_orientation_;
+        const Eigen::Vector3d p(held_position_.x(), held_position_.y(), d->qpos[2]);
+        held_position_ = (hold_pivot_ + turn * (p - hold_pivot_)).head<2>();
+      }
+    }
+    held_ = false;
     d->time = 0.0;
     mj_forward(m, d);
     mj_subtreeVel(m, d);
@@ -276,6 +297,15 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   sample_head_ = 0;
   fallen_ = false;
   warning_ = false;
+}
+
+void SimRobot::setHeld(bool held) noexcept {
+  if (held && !held_) {
+    const Eigen::Isometry3d T = poseFrom(data_->xpos + 3 * torso_body_, data_->xmat + 9 * torso_body_);
+    held_orientation_ = T.linear();
+    held_position_ = T.translation().head<2>();
+  }
+  held_ = held;
 }
 
 void SimRobot::setCommand(const JointArray& position, const JointArray& stiffness) noexcept {
@@ -324,6 +354,20 @@ void SimRobot::physicsPeriod(const Command& applied, bool forwarded) noexcept {
       d->ctrl[i] = std::clamp(tau, -limit, limit);
     }
     mju_zero(d->qfrc_applied, m->nv);
+    if (held_) {
+      // The hand: PD wrench on the free joint (qvel[0..2] world linear, qvel[3..5] body angular, forces in
+      // the same coordinates). Stiff enough that the gravity moment of the robot on its edge (~3 N·m)
+      // deflects it by ~1.5 mrad; z is left free so the weight goes into the sole contacts.
+      constexpr double kp_rot = 2000.0, kd_rot = 30.0, kp_lin = 3000.0, kd_lin = 150.0;
+      const Eigen::Matrix3d R = poseFrom(d->xpos + 3 * torso_body_, d->xmat + 9 * torso_body_).linear();
+      const Eigen::AngleAxisd err(held_orientation_ * R.transpose());
+      const Eigen::Vector3d w_body(d->qvel[3], d->qvel[4], d->qvel[5]);
+      const Eigen::Vector3d tau_world = kp_rot * err.angle() * err.axis() - kd_rot * (R * w_body);
+      const Eigen::Vector3d tau_body = R.transpose() * tau_world;
+      d->qfrc_applied[0] = kp_lin * (held_position_.x() - d->qpos[0]) - kd_lin * d->qvel[0];
+      d->qfrc_applied[1] = kp_lin * (held_position_.y() - d->qpos[1]) - kd_lin * d->qvel[1];
+      for (int a = 0; a < 3; ++a) d->qfrc_applied[3 + a] = tau_body[a];
+    }
     // A push is active in the steps whose start time lies in [start, start + duration): the
     // impulse is force × duration exactly when start and duration are multiples of physics_dt.
     for (int k = 0; k < push_count_; ++k) {

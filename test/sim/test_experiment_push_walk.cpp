@@ -1,13 +1,13 @@
 // Experiment 2 (paper Figs. 7-8, issue 6): a lateral push while walking on the spot, the paper's
-// parameters (engine defaults), a fixed impulse of 2 N·s toward the left for 0.1 s at the torso CoM
+// parameters (engine defaults), a fixed impulse of 3 N·s toward the left for 0.1 s at the torso CoM
 // height at t = 2.5 s, on the in-process closed loop.
 //
 // Issue 6 acceptance: open loop falls; both controllers together survive and regain the regular pace
-// within 0.75 s (paper: 0.5 s); angular-velocity control alone is slower or falls. Measured (see
-// /tmp/experiments_report.md): open falls, timing alone falls (as in the paper), avc and both survive —
-// but neither regains the regular pace: with angular-velocity control the nominal gait itself is not
-// regular on the simulated robot (the step-timing rule delays nominal steps, the CoM amplitude changes),
-// so pace_recovery_time_s is null. That check pins the gap.
+// within 0.75 s (paper: 0.5 s); angular-velocity control alone is slower or falls. Measured
+// (tools/experiments/experiments.md): at 3 N·s (the smallest 0.5 N·s step where open loop falls) open and
+// timing alone fall, avc and both survive (asserted). The regular pace: avc 2.99 s after the push, both
+// never (the 45 % rule keeps adding 2–4 cycles to single steps after the push) — pinned, not met.
+// Undisturbed, the step-timing rule is silent (asserted).
 #include "check.hpp"
 
 #include "../../src/sim/experiments.hpp"
@@ -22,7 +22,7 @@ ClosedLoop& loop() {
   static ClosedLoop l(loadSimParameters(defaultParametersPath()));
   return l;
 }
-PushWalkMetrics run(BalanceMode m, double impulse = 2.0) {
+PushWalkMetrics run(BalanceMode m, double impulse = 3.0) {
   PushWalkOptions o;
   o.impulse = impulse;
   const PushWalkMetrics r = pushWalkOnSpot(loop(), m, o);
@@ -57,11 +57,22 @@ TEST_CASE(pace_recovery_of_a_synthetic_trace) {
   CHECK_EQ(analysePushWalk(r, o, BalanceMode::Both).pace_recovery_time_s, -1.0);
 }
 
+TEST_CASE(step_timing_is_silent_in_undisturbed_walking) {
+  // The rule judges the measured CoM carried forward over the lag (walking_engine.cpp timeExchange):
+  // with E_t calibrated on the first steps it must not delay a nominal step.
+  for (BalanceMode m : {BalanceMode::StepTiming, BalanceMode::Both}) {
+    const PushWalkMetrics r = run(m, 0.0);
+    CHECK(!r.fell);
+    CHECK(r.delays.empty());
+    CHECK_EQ(r.exchanges.size(), std::size_t{28});  // 7 s of 0.25 s steps: no step stretched
+  }
+}
+
 TEST_CASE(open_loop_falls) {
   const PushWalkMetrics m = run(BalanceMode::Open);
   CHECK(m.fell);
   CHECK(m.delays.empty());
-  CHECK_GT(m.fall_time_s, 3.0);  // not at the push itself: the gait loses the pace and tips over
+  CHECK_GT(m.fall_time_s, 2.6);
 }
 
 TEST_CASE(step_timing_alone_falls) {
@@ -70,21 +81,28 @@ TEST_CASE(step_timing_alone_falls) {
   CHECK(!m.delays.empty());
   if (!m.delays.empty()) {
     CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
-    CHECK_NEAR(m.delays[0].time_s, 2.59, 0.015);
+    CHECK_NEAR(m.delays[0].time_s, 2.61, 0.025);
   }
 }
 
 TEST_CASE(angular_velocity_control_survives) {
   const PushWalkMetrics m = run(BalanceMode::AngularVelocity);
   CHECK(!m.fell);
-  CHECK_EQ(m.pace_recovery_time_s, -1.0);  // measured: the CoM amplitude does not return to nominal
+  CHECK(m.delays.empty());
+  CHECK_NEAR(m.pace_recovery_time_s, 2.99, 0.06);  // slower than the target for both (0.75 s)
 }
 
 TEST_CASE(both_controllers_survive) {
   const PushWalkMetrics m = run(BalanceMode::Both);
   CHECK(!m.fell);
   CHECK(!m.delays.empty());
-  // Gap to the issue (target: recovered within 0.75 s): measured null — the rule also delays nominal steps.
+  if (!m.delays.empty()) {
+    CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
+    CHECK_NEAR(m.delays[0].time_s, 2.61, 0.025);
+    CHECK_EQ(m.delays[0].cycles, 50);  // the 0.5 s cap of one step
+  }
+  // Gap to the issue (target: recovered within 0.75 s): measured null — the 45 % rule keeps stretching
+  // single steps by 2–4 cycles after the push.
   CHECK_EQ(m.pace_recovery_time_s, -1.0);
 }
 

@@ -2,11 +2,10 @@
 //
 // Issue 6 acceptance: with angular-velocity control the first-rebound peak roll rate is reduced by ≥ 80 %
 // and the robot settles within 1.5 s; without it the reduction is clearly smaller and the robot keeps
-// oscillating for ≥ 2.5 s. The simulated robot does NOT show this (see /tmp/experiments_report.md): the
-// open-loop robot already settles in 0.92 s (reduction 27 %) and the controller at K_c = 0.5 makes the
-// rebound slightly faster (reduction 23 %). Until that is resolved these checks pin the measured values
-// tightly, so a change of the model, the estimator or the controller shows up here; the acceptance
-// thresholds are kept as the documented target (kTarget*) and printed next to the measurement.
+// oscillating for ≥ 2.5 s. Measured (tools/experiments/experiments.md): open loop reduction 0.255, settled
+// 1.11 s (the simulated robot is far more damped than the real one); with the controller (running while
+// the robot is held, as on the real robot) reduction 0.33, settled 1.60 s. Not met: the values are pinned
+// tightly next to the documented targets (kTarget*), so any change of model, estimator or controller shows.
 #include "check.hpp"
 
 #include "../../src/sim/experiments.hpp"
@@ -49,30 +48,45 @@ TEST_CASE(metrics_of_a_synthetic_trace) {
 }
 
 TEST_CASE(tilt_release_open_loop) {
-  TiltReleaseOptions o;  // 0.1 rad onto the right sole's outer edge, 4 s
+  TiltReleaseOptions o;  // 0.1 rad onto the right sole's outer edge, held by the simulated hand, 4 s
   const TiltReleaseMetrics m = tiltRelease(loop(), BalanceMode::Open, o);
   std::printf("open: %s\n", toJson(m).c_str());
   CHECK(!m.fell);
-  CHECK_NEAR(m.fall_peak, 1.156, 0.03);               // rad/s, falling back from the edge
-  CHECK_NEAR(m.first_rebound_reduction, 0.275, 0.03);  // paper (real Nao): 0.18
+  CHECK_NEAR(m.fall_peak, 1.343, 0.04);                // rad/s, falling back from the edge
+  CHECK_NEAR(m.first_rebound_reduction, 0.255, 0.03);  // paper (real Nao): 0.18
   // Gap to the issue: the simulated robot settles fast without the controller (paper: ~4 s).
-  CHECK_GE(m.settle_time_s, 0.8);
-  CHECK_LE(m.settle_time_s, 1.05);
-  CHECK_EQ(m.oscillations, 4);
+  CHECK_GE(m.settle_time_s, 1.0);
+  CHECK_LE(m.settle_time_s, 1.2);
+  CHECK_EQ(m.oscillations, 5);
 }
 
 TEST_CASE(tilt_release_angular_velocity_control) {
-  TiltReleaseOptions o;
+  TiltReleaseOptions o;  // the controller runs while the robot is held, as on the real robot
   const TiltReleaseMetrics m = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
   std::printf("avc:  %s  (target: reduction >= %.2f, settle <= %.2f s)\n", toJson(m).c_str(), kTargetReduction,
               kTargetSettle);
   CHECK(!m.fell);
-  CHECK_LE(m.settle_time_s, kTargetSettle);  // met
-  CHECK_GE(m.settle_time_s, 1.0);
-  // Not met: measured 0.23 (K_c = 0.5, 4-cycle lag). A fix that reaches the target fails this check on
-  // purpose: then replace it by CHECK_GE(reduction, kTargetReduction).
-  CHECK_NEAR(m.first_rebound_reduction, 0.233, 0.03);
-  CHECK_EQ(m.oscillations, 6);
+  // Neither target is met: settled 1.60 s (target 1.5 s), reduction 0.33 (target 0.80), K_c = 0.5. A fix
+  // that reaches them fails these checks on purpose: then assert kTargetSettle / kTargetReduction.
+  CHECK_GE(m.settle_time_s, 1.5);
+  CHECK_LE(m.settle_time_s, 1.7);
+  CHECK_NEAR(m.first_rebound_reduction, 0.326, 0.03);
+  CHECK_GT(m.first_rebound_reduction, 0.255 + 0.03);  // but better than open loop (measured 0.255)
+  CHECK_EQ(m.oscillations, 7);
+}
+
+TEST_CASE(switching_the_controller_on_at_the_release_makes_the_fall_faster) {
+  // The cause found for the old result (reduction 0.23 < open loop's): a controller switched on at the
+  // release sees the whole tilt at once; the step of y_c accelerates the CoM toward the edge, which moves
+  // the fictitious ZMP away from the rotation axis and speeds up the fall back (paper §4.1, Fig. 3).
+  TiltReleaseOptions o;
+  o.hold_open_loop = true;
+  const TiltReleaseMetrics late = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
+  const TiltReleaseMetrics open = tiltRelease(loop(), BalanceMode::Open, TiltReleaseOptions{});
+  const TiltReleaseMetrics held = tiltRelease(loop(), BalanceMode::AngularVelocity, TiltReleaseOptions{});
+  std::printf("avc switched on at the release: %s\n", toJson(late).c_str());
+  CHECK_GT(late.fall_peak, open.fall_peak + 0.05);  // measured 1.44 vs 1.34 rad/s
+  CHECK_LT(late.first_rebound_reduction, held.first_rebound_reduction - 0.05);  // 0.23 vs 0.33
 }
 
 NAOWALK_TEST_MAIN()

@@ -108,8 +108,20 @@ class SimRobot {
   /// initial_roll = 0: hold the pose for settle_time, then time restarts at 0. initial_roll ≠ 0 [rad]:
   /// the whole robot is rotated about world x by that angle around the outer bottom edge of the sole it
   /// tilts onto (> 0 lifts the left side, the robot rests on the right sole's outer edge) and released
-  /// at rest without settling.
+  /// and released at rest: a hand (see setHeld) holds it there for settle_time while the servos and the
+  /// sole contacts take up the load — turning it further about the edge until the sole itself rests at
+  /// initial_roll (the legs yield under the load) — then lets go and time restarts at 0. (Releasing it before the
+  /// contacts carry the weight made the first ~0.15 s of accelerometer frames garbage: free fall for two
+  /// frames, then 0.4–1.4 g in odd directions while the contact springs loaded.)
   void reset(const JointArray& pose, double initial_roll = 0.0);
+
+  /// A hand holding the torso: while held, a stiff spring-damper wrench on the torso keeps its
+  /// orientation and its horizontal position at the values they had when setHeld(true) was called; the
+  /// height is free, so the weight rests on the sole contacts (the accelerometer reads gravity, the FSRs
+  /// the weight). setHeld(false) releases it at rest. Used to hold a tilted robot on a sole edge while a
+  /// controller warms up on real sensor frames (tilt-release).
+  void setHeld(bool held) noexcept;
+  bool held() const noexcept { return held_; }
 
   /// Joint targets and stiffness (LoLA order). Positions are clamped to the joint limits, stiffness to
   /// [0, 1]; a non-finite position keeps the previous target, a non-finite stiffness counts as 0.
@@ -190,6 +202,10 @@ class SimRobot {
   int push_count_ = 0;
   bool fallen_ = false;
   bool warning_ = false;
+  bool held_ = false;
+  Eigen::Matrix3d held_orientation_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector2d held_position_ = Eigen::Vector2d::Zero();
+  Eigen::Vector3d hold_pivot_ = Eigen::Vector3d::Zero();  // sole edge of a tilted reset
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
