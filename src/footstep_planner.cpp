@@ -118,6 +118,10 @@ void FootstepPlanner::reset(double t, const Pose2& left, const Pose2& right) noe
   s.double_support = 0.0;  // no previous step: the ZMP starts at the midpoint
   plan_.clear();
   plan_.push(s);
+  // A reset is "standing at the origin": the request in force goes too. (Kept, a reset mid-walk — the module's
+  // ramp after a device reconnect — left the planner stepping on its own while the engine, reset to a stand
+  // request, never sent it a new one.)
+  request_ = WalkRequest::stand();
   replan_pending_ = false;
 }
 

@@ -24,6 +24,7 @@ if(TARGET naowalk::module)
 endif()
 if(TARGET naowalk_sim)
   naowalk_test_dir(sim sim naowalk_sim)
+  naowalk_test_dir(fault fault naowalk_sim)
 endif()
 
 # The README's usage example, extracted from README.md at configure time, so it cannot drift.

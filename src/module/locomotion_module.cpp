@@ -60,11 +60,12 @@ const char* moduleStateName(ModuleState s) noexcept {
 }
 
 std::string statusJson(const ModuleStatus& s) {
-  char buf[768];
+  char buf[1024];
   std::snprintf(buf, sizeof(buf),
                 "{\"state\":\"%s\",\"connected\":%s,\"cycles\":%llu,\"missed_deadlines\":%llu,"
                 "\"invalid_commands\":%llu,\"decode_errors\":%llu,\"connects\":%llu,\"log_drops\":%llu,"
-                "\"mailbox_drops\":%llu,\"last_cycle_us\":%.1f,\"max_cycle_us\":%.1f,"
+                "\"mailbox_drops\":%llu,\"imu_stuck\":%llu,\"fsr_faults\":%llu,\"packet_gaps\":%llu,"
+                "\"duplicate_packets\":%llu,\"falls\":%llu,\"not_recoverable_falls\":%llu,\"last_cycle_us\":%.1f,\"max_cycle_us\":%.1f,"
                 "\"measured_period_ms\":%.3f,\"engine_cycle_time_ms\":%.3f,\"period_mismatch\":%s,"
                 "\"balance\":\"%s\",\"odometry\":{\"x\":%.4f,\"y\":%.4f,\"theta\":%.4f}}",
                 moduleStateName(s.state), s.connected ? "true" : "false",
@@ -72,6 +73,9 @@ std::string statusJson(const ModuleStatus& s) {
                 static_cast<unsigned long long>(s.invalid_commands),
                 static_cast<unsigned long long>(s.decode_errors), static_cast<unsigned long long>(s.connects),
                 static_cast<unsigned long long>(s.log_drops), static_cast<unsigned long long>(s.mailbox_drops),
+                static_cast<unsigned long long>(s.imu_stuck), static_cast<unsigned long long>(s.fsr_faults),
+                static_cast<unsigned long long>(s.packet_gaps), static_cast<unsigned long long>(s.duplicate_packets),
+                static_cast<unsigned long long>(s.falls), static_cast<unsigned long long>(s.not_recoverable_falls),
                 s.last_cycle_time * 1e6, s.max_cycle_time * 1e6, s.measured_period * 1e3,
                 s.engine_cycle_time * 1e3, s.period_mismatch ? "true" : "false", balanceModeName(s.balance),
                 s.odometry.x, s.odometry.y, s.odometry.theta);
@@ -93,6 +97,8 @@ void validate(const LocomotionModule::Parameters& p) {
        "watchdog_poll must be in [0.0001, 0.01] s");
   need(finite(p.fall_angle) && p.fall_angle > 0.0 && p.fall_angle < 3.1416, "fall_angle must be in (0, pi) rad");
   need(p.fall_cycles >= 1 && p.fall_cycles <= 1000, "fall_cycles must be in [1, 1000]");
+  need(p.fall_not_recoverable_cycles >= 0 && p.fall_not_recoverable_cycles <= 1000,
+       "fall_not_recoverable_cycles must be in [0, 1000]");
   need(finite(p.fallen_stiffness) && p.fallen_stiffness >= 0.0 && p.fallen_stiffness <= 1.0,
        "fallen_stiffness must be in [0, 1]");
   need(finite(p.fallen_blend_time) && p.fallen_blend_time >= 0.0 && p.fallen_blend_time <= 10.0,
@@ -177,7 +183,7 @@ class Mailbox {
 /// one writer (the cycle), any number of readers that retry while a write is in progress.
 class StatusSeqlock {
  public:
-  static constexpr std::size_t kWords = 20;
+  static constexpr std::size_t kWords = 26;
   // No fences (ThreadSanitizer cannot see them): each word is a release store / acquire load. A reader that
   // sees any word of a newer write thereby also sees that write's odd sequence number on its second read.
   void write(const ModuleStatus& s) noexcept {
@@ -234,7 +240,13 @@ class StatusSeqlock {
     w[15] = bits(s.odometry.x);
     w[16] = bits(s.odometry.y);
     w[17] = bits(s.odometry.theta);
-    w[18] = w[19] = 0;
+    w[18] = s.imu_stuck;
+    w[19] = s.fsr_faults;
+    w[20] = s.packet_gaps;
+    w[21] = s.duplicate_packets;
+    w[22] = s.falls;
+    w[23] = s.not_recoverable_falls;
+    w[24] = w[25] = 0;
   }
   static void unpack(const std::uint64_t* w, ModuleStatus& s) noexcept {
     s.state = static_cast<ModuleState>(w[0]);
@@ -253,6 +265,12 @@ class StatusSeqlock {
     s.period_mismatch = w[13] != 0;
     s.balance = static_cast<BalanceMode>(w[14]);
     s.odometry = {real(w[15]), real(w[16]), real(w[17])};
+    s.imu_stuck = w[18];
+    s.fsr_faults = w[19];
+    s.packet_gaps = w[20];
+    s.duplicate_packets = w[21];
+    s.falls = w[22];
+    s.not_recoverable_falls = w[23];
   }
   std::atomic<std::uint64_t> seq_{0};
   std::array<std::atomic<std::uint64_t>, kWords> words_{};
@@ -349,6 +367,13 @@ struct LocomotionModule::Impl {
   bool have_last = false;
   bool have_frame = false;
   int tilt_cycles = 0;
+  int not_recoverable_cycles = 0;
+  // Fault detection: the previous packet of this connection (bytes and decoded IMU).
+  std::array<std::uint8_t, kMaxPacketSize> prev_bytes{};
+  std::size_t prev_size = 0;
+  bool have_prev_imu = false;
+  std::array<float, 3> prev_acc{}, prev_gyro{};
+  std::array<float, 2> prev_angles{};
   WalkRequest request;
   BalanceMode balance = BalanceMode::Open;
   std::uint64_t connection_cycles = 0;
@@ -446,6 +471,7 @@ struct LocomotionModule::Impl {
     engine->reset();
     request = WalkRequest::stand();
     tilt_cycles = 0;
+    not_recoverable_cycles = 0;
     state = ModuleState::Ramp;
     startBlend(cyclesFor(params.ramp_time, engine->cycleTime()), from_measured || !have_last);
   }
@@ -456,6 +482,8 @@ struct LocomotionModule::Impl {
     last_arrival = -1.0;
     have_frame = false;
     have_last = false;  // nothing we sent on an old connection says where the joints are now
+    prev_size = 0;
+    have_prev_imu = false;
     ++st.connects;
     st.connected = true;
     if (awake) {
@@ -540,6 +568,11 @@ struct LocomotionModule::Impl {
     // reconnects or pauses, not the device cycle.
     if (last_arrival >= 0.0) {
       const double dt = arrival - last_arrival;
+      // A skipped or late packet shows only as a longer interval (LoLA packets carry no sequence number).
+      if (dt > 1.5 * engine->cycleTime()) {
+        flags |= kFlagPacketGap;
+        ++st.packet_gaps;
+      }
       if (dt > 0.0 && dt < 0.5) {
         ++period_samples;
         const double w = 1.0 / static_cast<double>(std::min<std::uint64_t>(period_samples, 100));
@@ -552,8 +585,31 @@ struct LocomotionModule::Impl {
     st.period_mismatch = period_samples >= static_cast<std::uint64_t>(params.period_min_samples) &&
                          std::fabs(period_mean - ct) > params.period_tolerance * ct;
 
+    // A duplicate: the same bytes as the previous packet (a real device's encoder noise never repeats all of
+    // them). Counted only; it is answered like any packet.
+    if (prev_size == n && n > 0 && std::memcmp(prev_bytes.data(), in, n) == 0) {
+      flags |= kFlagDuplicate;
+      ++st.duplicate_packets;
+    }
+    prev_size = std::min(n, prev_bytes.size());
+    if (n > 0) std::memcpy(prev_bytes.data(), in, prev_size);
+
     const DecodeError e = decodeSensorPacket(in, n, packet);
     if (e == DecodeError::None) {
+      // A stuck IMU: all eight values bit-identical to the previous packet's (noise makes that impossible for a
+      // working one). A duplicate packet is counted as such, not again here.
+      const bool same_imu = have_prev_imu &&
+                            std::memcmp(prev_acc.data(), packet.accelerometer.data(), sizeof(prev_acc)) == 0 &&
+                            std::memcmp(prev_gyro.data(), packet.gyroscope.data(), sizeof(prev_gyro)) == 0 &&
+                            std::memcmp(prev_angles.data(), packet.angles.data(), sizeof(prev_angles)) == 0;
+      if (same_imu && !(flags & kFlagDuplicate)) {
+        flags |= kFlagImuStuck;
+        ++st.imu_stuck;
+      }
+      prev_acc = packet.accelerometer;
+      prev_gyro = packet.gyroscope;
+      prev_angles = packet.angles;
+      have_prev_imu = true;
       // The device has no clock in the packet: time is the connection's cycle count × the engine period,
       // which keeps replays bit-identical (arrival times are not).
       frame = toSensorFrame(packet, static_cast<double>(connection_cycles) * ct);
@@ -608,6 +664,21 @@ struct LocomotionModule::Impl {
     return blend.i >= blend.n;
   }
 
+  // FSR totals [N] outside which the readings are a sensor fault (see compute()).
+  static constexpr double kFsrDropoutTotal = 2.0;
+  static constexpr double kFsrSaturationTotal = 150.0;
+
+  void enterFallen(bool not_recoverable) noexcept {
+    state = ModuleState::Fallen;
+    request = WalkRequest::stand();
+    tilt_cycles = 0;
+    not_recoverable_cycles = 0;
+    flags |= kFlagFall;
+    ++st.falls;
+    if (not_recoverable) ++st.not_recoverable_falls;
+    startBlend(cyclesFor(params.fallen_blend_time, engine->cycleTime()), !have_last);
+  }
+
   /// The command of this cycle (into `command`); sets kFlagHold if the hold is used instead.
   void compute() noexcept {
     cycle_tel.engine_stepped = false;
@@ -617,12 +688,16 @@ struct LocomotionModule::Impl {
     }
     // Fall detection while the robot is supposed to stand or walk.
     if (awakeState()) {
-      tilt_cycles = tilt() > params.fall_angle ? tilt_cycles + 1 : 0;
-      if (tilt_cycles >= params.fall_cycles) {
-        state = ModuleState::Fallen;
-        request = WalkRequest::stand();
-        startBlend(cyclesFor(params.fallen_blend_time, engine->cycleTime()), !have_last);
+      // FSR plausibility: the stance always loads the soles with about the robot's weight (5.3 kg ≈ 52 N), an
+      // impact with at most a few times that; 8 saturated sensors (8 × 25 N) or nothing at all is a sensor fault.
+      double fsr_total = 0.0;
+      for (double f : frame.fsr) fsr_total += f;
+      if (fsr_total < kFsrDropoutTotal || fsr_total > kFsrSaturationTotal) {
+        flags |= kFlagFsrFault;
+        ++st.fsr_faults;
       }
+      tilt_cycles = tilt() > params.fall_angle ? tilt_cycles + 1 : 0;
+      if (tilt_cycles >= params.fall_cycles) enterFallen(false);
     }
     switch (state) {
       case ModuleState::Ramp: {
@@ -640,6 +715,20 @@ struct LocomotionModule::Impl {
         cycle_tel.engine_stepped = true;
         if (request.mode != WalkRequest::Mode::Stand) state = ModuleState::Walking;
         else state = engine->isWalking() ? ModuleState::Stopping : ModuleState::Standing;
+        // The step-timing controller's verdict (Eqs. 12–14, outer-edge pivot): the CoM will not rebound even
+        // from the sole's outer edge. N consecutive verdicts declare the fall before the tilt shows it; this
+        // cycle's engine command still goes out, the protective blend starts from it next cycle.
+        if (const Telemetry* tel = engine->telemetry()) {
+          not_recoverable_cycles = tel->timing.not_recoverable ? not_recoverable_cycles + 1 : 0;
+          if (tel->timing.not_recoverable) flags |= kFlagNotRecoverable;
+          if (params.fall_not_recoverable_cycles > 0 &&
+              not_recoverable_cycles >= params.fall_not_recoverable_cycles) {
+            enterFallen(true);
+            blend.pos0 = command.position;  // blend from what goes out now, not from last cycle's command
+            blend.stiff0 = command.stiffness;
+            blend.from_measured = false;
+          }
+        }
         break;
       }
       case ModuleState::Fallen: {

@@ -1,6 +1,7 @@
 #include "naowalk/sim/scenario.hpp"
 
 #include "naowalk/module/control_endpoint.hpp"
+#include "naowalk/module/cycle_log.hpp"
 #include "naowalk/module/locomotion_module.hpp"
 #include "naowalk/sim/sim_robot.hpp"
 
@@ -12,12 +13,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -51,6 +54,7 @@ const char* directionName(PushSpec::Direction d) {
     case PushSpec::Direction::Left: return "left";
     case PushSpec::Direction::Support: return "support";
     case PushSpec::Direction::Swing: return "swing";
+    case PushSpec::Direction::Forward: return "forward";
   }
   return "?";
 }
@@ -68,7 +72,7 @@ ScenarioEvent event(double t, ScenarioEvent::Action a, double vx = 0.0, double v
 }  // namespace
 
 std::vector<std::string> builtinScenarioNames() {
-  return {"stand", "walk-on-spot", "walk", "push-stand", "tilt-release", "push-walk-on-spot"};
+  return {"stand", "walk-on-spot", "walk", "push-stand", "tilt-release", "push-walk-on-spot", "soak"};
 }
 
 Scenario builtinScenario(const std::string& name) {
@@ -106,12 +110,48 @@ Scenario builtinScenario(const std::string& name) {
     p.impulse = 1.0;
     p.time = 2.5;
     s.pushes.push_back(p);
+  } else if (name == "soak") {
+    s = soakScenario(3600.0, 1);
   } else {
     std::string known;
     for (const std::string& n : builtinScenarioNames()) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown scenario '" + name + "' (built-in: " + known +
                                 "; or a scenario file *.json / *.ini)");
   }
+  return s;
+}
+
+Scenario soakScenario(double seconds, std::uint64_t seed) {
+  // Reproducible random segments (std::mt19937_64 is specified exactly; the distributions are drawn by hand so
+  // the sequence does not depend on the standard library's distribution implementations).
+  std::mt19937_64 rng(seed);
+  auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0));
+  };
+  Scenario s;
+  s.name = "soak";
+  s.description = "soak: random walking on the spot, velocity requests, pauses and sub-envelope pushes";
+  s.seconds = seconds;
+  using A = ScenarioEvent::Action;
+  for (double t = 0.0; t < seconds;) {
+    const double u = uniform(0.0, 1.0);
+    if (u < 0.4) s.events.push_back(event(t, A::WalkOnSpot));
+    else if (u < 0.85)
+      s.events.push_back(event(t, A::Move, uniform(-0.02, 0.05), uniform(-0.02, 0.02), uniform(-0.2, 0.2)));
+    else s.events.push_back(event(t, A::Stop));
+    t += uniform(5.0, 20.0);
+  }
+  // Pushes: lateral |J| ≤ 0.8 N·s (open loop survives 1.16 N·s at its weakest phase, experiments report §4) or
+  // sagittal |J| ≤ 0.8 N·s, at random times, not closer than 6 s to each other.
+  for (double t = uniform(6.0, 12.0); t < seconds - 2.0; t += uniform(6.0, 12.0)) {
+    PushSpec p;
+    p.time = t;
+    p.impulse = uniform(0.3, 0.8) * (uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0);
+    p.direction = uniform(0.0, 1.0) < 0.5 ? PushSpec::Direction::Left : PushSpec::Direction::Forward;
+    p.height = 0.043;  // the torso CoM height, as the envelope was measured
+    s.pushes.push_back(p);
+  }
+  s.stop_after_fall = 1.0;
   return s;
 }
 
@@ -199,7 +239,8 @@ PushSpec parsePush(const pt::ptree& node, const std::string& source, const std::
       if (d == "left") p.direction = PushSpec::Direction::Left;
       else if (d == "support") p.direction = PushSpec::Direction::Support;
       else if (d == "swing") p.direction = PushSpec::Direction::Swing;
-      else fail(source, key, "'" + d + "' is not left|support|swing");
+      else if (d == "forward") p.direction = PushSpec::Direction::Forward;
+      else fail(source, key, "'" + d + "' is not left|support|swing|forward");
     } else {
       fail(source, key, "unknown key (impulse, duration, height, time, phase, after_exchange, direction)");
     }
@@ -208,6 +249,31 @@ PushSpec parsePush(const pt::ptree& node, const std::string& source, const std::
   if (p.time < 0.0) fail(source, where + ".time", "must be >= 0");
   if (p.phase < 0.0) fail(source, where + ".phase", "must be >= 0");
   return p;
+}
+
+FaultSpec parseFault(const pt::ptree& node, const std::string& source, const std::string& where) {
+  FaultSpec f;
+  bool have_kind = false;
+  for (const auto& kv : node) {
+    const std::string& k = kv.first;
+    const std::string key = where + "." + k;
+    if (k == "kind") {
+      const std::string v = kv.second.get_value<std::string>();
+      if (!parseFaultKind(v, f.kind)) fail(source, key, "'" + v + "' is not one of " + faultKindNames());
+      have_kind = true;
+    } else if (k == "time") f.time = number(kv.second, source, key);
+    else if (k == "cycles") f.cycles = static_cast<int>(number(kv.second, source, key));
+    else if (k == "late_delay") f.late_delay = number(kv.second, source, key);
+    else if (k == "truncate_bytes") f.truncate_bytes = static_cast<int>(number(kv.second, source, key));
+    else fail(source, key, "unknown key (kind, time, cycles, late_delay, truncate_bytes)");
+  }
+  if (!have_kind) fail(source, where, "a fault needs a kind");
+  try {
+    validate(f);
+  } catch (const std::invalid_argument& e) {
+    fail(source, where, e.what());
+  }
+  return f;
 }
 
 void parseOverrides(const pt::ptree& node, const std::string& source, const std::string& where,
@@ -236,7 +302,7 @@ void parseTopKey(Scenario& s, const std::string& k, const pt::ptree& v, const st
   else if (k == "initial_roll") s.initial_roll = number(v, source, k);
   else if (k == "stop_after_fall") s.stop_after_fall = number(v, source, k);
   else fail(source, k, "unknown key (name, description, controller, balance, seconds, initial_roll, "
-                       "stop_after_fall, events, pushes, engine, module)");
+                       "stop_after_fall, events, pushes, faults, engine, module)");
 }
 
 void checkScenario(const Scenario& s, const std::string& source) {
@@ -257,11 +323,12 @@ Scenario parseScenarioJson(std::istream& in, const std::string& source) {
   Scenario s;
   for (const auto& kv : root) {
     const std::string& k = kv.first;
-    if (k == "events" || k == "pushes") {
+    if (k == "events" || k == "pushes" || k == "faults") {
       int i = 0;
       for (const auto& item : kv.second) {
         const std::string where = k + "[" + std::to_string(i++) + "]";
         if (k == "events") s.events.push_back(parseEvent(item.second, source, where));
+        else if (k == "faults") s.faults.push_back(parseFault(item.second, source, where));
         else s.pushes.push_back(parsePush(item.second, source, where));
       }
     } else if (k == "engine") {
@@ -292,12 +359,14 @@ Scenario parseScenarioIni(std::istream& in, const std::string& source) {
       s.events.push_back(parseEvent(kv.second, source, "[" + k + "]"));
     } else if (k.rfind("push", 0) == 0) {
       s.pushes.push_back(parsePush(kv.second, source, "[" + k + "]"));
+    } else if (k.rfind("fault", 0) == 0) {
+      s.faults.push_back(parseFault(kv.second, source, "[" + k + "]"));
     } else if (k == "engine") {
       parseOverrides(kv.second, source, "[engine]", s.engine_overrides);
     } else if (k == "module") {
       parseOverrides(kv.second, source, "[module]", s.module_overrides);
     } else {
-      fail(source, "[" + k + "]", "unknown section (scenario, event*, push*, engine, module)");
+      fail(source, "[" + k + "]", "unknown section (scenario, event*, push*, fault*, engine, module)");
     }
   }
   std::stable_sort(s.events.begin(), s.events.end(),
@@ -418,6 +487,15 @@ double processCpuSeconds() {
 
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
+/// VmRSS of this process [kB] from /proc/self/status (0 if unavailable).
+long residentKb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  return 0;
+}
+
 std::atomic<int> g_run_counter{0};
 
 /// The script's side of the module: the in-process API, or the external module's control socket.
@@ -519,6 +597,9 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     }
     SimDeviceServer::Parameters sp;
     sp.lock_step = opt.lock_step;
+    // A lost connection (a `close`/`restart` fault, or the module dropping an unframeable stream): lock-step
+    // waits for the module's reconnect (its backoff is ≤ backoff_max = 1 s by default).
+    sp.reconnect_timeout = opt.lock_step ? 10.0 : 0.0;
     server = std::make_unique<SimDeviceServer>(robot, path, hold, sp);
     if (!opt.external) {
       module::EngineFactory base = module::walkingEngineFactory();
@@ -527,6 +608,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       };
       mod = std::make_unique<LocomotionModule>(mp, ep, tapped);
       mod->setMessageSink(opt.module_messages ? opt.module_messages : [](const std::string&) {});
+      if (!opt.log_path.empty()) mod->openLog(opt.log_path);
       mod->start(path);
       driver.module = mod.get();
     } else if (!opt.control_path.empty()) {
@@ -585,6 +667,48 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     // The command in force stays the module's last one: only the robot is put onto the sole edge.
   }
   const double t0 = robot.time();
+  if (server) server->setFaults(s.faults, t0);  // fault times are scenario times
+  // Random control-endpoint traffic from a second thread (soak): read-only commands, malformed and over-long
+  // lines; every request must get its reply.
+  std::unique_ptr<module::ControlEndpoint> endpoint;
+  std::thread traffic;
+  std::atomic<bool> traffic_stop{false};
+  std::atomic<std::uint64_t> traffic_lines{0}, traffic_failures{0};
+  if (mod && opt.control_traffic_period > 0.0) {
+    const std::string cpath = "/tmp/naowalk-sim-ctl-" + std::to_string(::getpid()) + "-" +
+                              std::to_string(g_run_counter++) + ".sock";
+    endpoint = module::ControlEndpoint::listenUnix(*mod, cpath);
+    endpoint->start();
+    traffic = std::thread([&, cpath] {
+      std::mt19937_64 rng(opt.sim.seed + 7);
+      const char* lines[] = {"status", "moveIsActive", "getRobotPosition", "help", "bogus", "move 1 2",
+                             "move nan 0 0", "config no_such_parameter 1", "moveToward 0 0"};
+      const std::string too_long(400, 'x');  // > max_line_length: error reply, then the endpoint disconnects
+      module::ControlClient c;
+      bool connected = false;
+      while (!traffic_stop.load()) {
+        if (!connected) connected = c.connectUnix(cpath);
+        if (connected) {
+          std::string reply;
+          const std::uint64_t pick = rng() % 40;
+          if (pick == 0) {
+            if (c.request(too_long, reply, 2.0) && reply == "error: line too long") ++traffic_lines;
+            else ++traffic_failures;
+            c.close();
+            connected = false;
+          } else if (c.request(lines[pick % (sizeof(lines) / sizeof(lines[0]))], reply, 2.0) && !reply.empty()) {
+            ++traffic_lines;
+          } else {
+            ++traffic_failures;
+            c.close();
+            connected = false;
+          }
+        }
+        std::this_thread::sleep_for(std::chrono::duration<double>(opt.control_traffic_period));
+      }
+    });
+  }
+  res.rss_start_kb = residentKb();
   // The real-time factor is the closed loop's (physics + module + socket) over the scenario's cycles; module
   // start, connection and warm-up are reported separately.
   res.setup_seconds = module::steadySeconds() - wall0;
@@ -599,7 +723,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   std::size_t next_event = 0;
 
   const int cycles = static_cast<int>(std::lround(s.seconds / T));
-  res.trace.reserve(static_cast<std::size_t>(cycles) + 1);
+  if (opt.keep_trace) res.trace.reserve(static_cast<std::size_t>(cycles) + 1);
   Telemetry tel;
   std::uint64_t last_steps = tap->steps.load();
   double prev_tte = std::numeric_limits<double>::quiet_NaN();
@@ -692,7 +816,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       if (start >= t + T - 1e-9) continue;
       start = std::max(start, t);
       double sign = 1.0;
-      if (p.spec.direction != PushSpec::Direction::Left) {
+      if (p.spec.direction == PushSpec::Direction::Support || p.spec.direction == PushSpec::Direction::Swing) {
         // The support foot: the engine's single support if it shows one, else the foot that touched down at
         // the last exchange (the step's support), else the more loaded foot.
         int support = row.support == 0 || row.support == 1 ? row.support : -1;
@@ -704,19 +828,29 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       p.scheduled = true;
       p.start = start;
       p.force = sign * p.spec.impulse / p.spec.duration;
-      const Eigen::Vector3d f(-std::sin(heading) * p.force, std::cos(heading) * p.force, 0.0);
+      const bool sagittal = p.spec.direction == PushSpec::Direction::Forward;
+      const Eigen::Vector3d f = sagittal ? Eigen::Vector3d(std::cos(heading) * p.force, std::sin(heading) * p.force, 0.0)
+                                         : Eigen::Vector3d(-std::sin(heading) * p.force, std::cos(heading) * p.force, 0.0);
       robot.push(f, p.spec.height, t0 + start, p.spec.duration);
       res.pushes.push_back(PushRecord{start, sign * p.spec.impulse, p.force, p.spec.duration, p.spec.height,
                                       directionName(p.spec.direction)});
     }
     for (const PendingPush& p : pushes)
-      if (p.scheduled && t + 1e-9 >= p.start && t + 1e-9 < p.start + p.spec.duration) row.push_force += p.force;
+      if (p.scheduled && p.spec.direction != PushSpec::Direction::Forward && t + 1e-9 >= p.start &&
+          t + 1e-9 < p.start + p.spec.duration)
+        row.push_force += p.force;
 
-    res.trace.push_back(row);
+    if (opt.on_row) opt.on_row(row);
+    if (opt.keep_trace) res.trace.push_back(row);
 
     // 6. Physics of this period.
     if (server) server->advance();
     else robot.stepControlPeriod();
+    if (opt.max_realtime_factor > 0.0) {
+      const double due = loop_wall0 + static_cast<double>(k + 1) * T / opt.max_realtime_factor;
+      const double wait = due - module::steadySeconds();
+      if (wait > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+    }
 
     if (g.fallen && fall_seen < 0.0) {
       fall_seen = t;
@@ -736,15 +870,36 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     res.cycles = server->cycles();
     res.missed_answers = server->missedAnswers();
     res.bad_answers = server->badAnswers();
+    for (std::size_t i = 0; i < kFaultKindCount; ++i) res.faults[i] = server->faultCount(static_cast<FaultKind>(i));
+    res.well_formed_sent = server->wellFormedSent();
+    res.answers = server->answers();
+    res.stale_answers = server->staleAnswers();
+    res.accepts = server->accepts();
   } else {
-    res.cycles = res.trace.size();
+    res.cycles = opt.keep_trace ? res.trace.size() : static_cast<std::uint64_t>(std::lround(res.sim_seconds / T));
   }
+  res.rss_end_kb = residentKb();
+  if (traffic.joinable()) {
+    traffic_stop = true;
+    traffic.join();
+    res.control_lines = traffic_lines.load();
+    res.control_failures = traffic_failures.load();
+  }
+  if (endpoint) endpoint->stop();
   if (mod) {
     const module::ModuleStatus st = syncStatus();
+    res.module_status = st;
     res.module_cycles = st.cycles;
     res.module_watchdog = st.missed_deadlines;
     res.final_state = module::moduleStateName(st.state);
-    mod->stop();
+    mod->stop();  // flushes the log
+    if (!opt.log_path.empty()) {
+      std::ifstream f(opt.log_path, std::ios::binary);
+      module::CycleLogReader reader(f);
+      auto rec = std::make_unique<module::CycleLogRecord>();
+      res.log_records = 0;
+      while (reader.next(*rec) == module::LogReadStatus::Record) ++res.log_records;
+    }
   }
   if (opt.progress) opt.progress(res.sim_seconds, s.seconds);
   return res;
@@ -866,6 +1021,21 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "  \"module_cycles\": " << r.module_cycles << ",\n";
   o << "  \"module_watchdog_holds\": " << r.module_watchdog << ",\n";
   o << "  \"module_final_state\": " << jsonString(r.final_state) << ",\n";
+  // Fault injection and robustness (issue 7): what the device injected, what the module counted.
+  o << "  \"faults\": {";
+  for (std::size_t i = 0; i < kFaultKindCount; ++i)
+    o << (i ? ", " : "") << jsonString(faultKindName(static_cast<FaultKind>(i))) << ": " << r.faults[i];
+  o << "},\n";
+  o << "  \"well_formed_sent\": " << r.well_formed_sent << ",\n";
+  o << "  \"answers\": " << r.answers << ",\n";
+  o << "  \"stale_answers\": " << r.stale_answers << ",\n";
+  o << "  \"accepts\": " << r.accepts << ",\n";
+  o << "  \"module_status\": " << module::statusJson(r.module_status) << ",\n";
+  o << "  \"log_records\": " << r.log_records << ",\n";
+  o << "  \"control_lines\": " << r.control_lines << ",\n";
+  o << "  \"control_failures\": " << r.control_failures << ",\n";
+  o << "  \"rss_start_kb\": " << r.rss_start_kb << ",\n";
+  o << "  \"rss_end_kb\": " << r.rss_end_kb << ",\n";
   o << "  \"lock_step\": " << (r.lock_step ? "true" : "false") << ",\n";
   o << "  \"physics_dt\": " << jsonNumber(r.physics_dt) << ",\n";
   o << "  \"period\": " << jsonNumber(r.period) << ",\n";

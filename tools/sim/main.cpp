@@ -5,13 +5,26 @@
 //               [--balance open|avc|timing|both] [--seconds S] [--push-impulse NS] [--push-time T]
 //               [--push-phase S] [--push-direction left|support|swing] [--tilt RAD]
 //               [--physics-dt 0.001] [--period 0.01] [--realtime] [--no-figures]
+//               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
 //   naowalk-sim --list                    the built-in scenarios
+//   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep [--balance B] [--threads N]
+//               the issue-6 experiments, in process on the closed loop (every configuration unless
+//               --balance); push-sweep writes envelope.json, envelope.md and envelope.png
+//   naowalk-sim --scenario soak [--seconds 3600] [--seed N]   the soak (tools/soak.sh): no trace, a cycle log,
+//               random control traffic; prints a SOAK summary and exits 3 if any soak criterion fails
+//
+// Fault kinds (device_server.hpp): imu-nan, imu-inf, joint-nan, joint-inf, imu-stuck, fsr-dropout,
+// fsr-saturation, skip, late, duplicate, truncated, close, restart. TIME is scenario time [s], CYCLES the
+// number of consecutive faulty cycles (close/restart: cycles without a client); e.g. --fault imu-nan@2x5
+// --fault restart@3.5x30. Scenario files take the same as "faults": [{"kind": ..., "time": ..., "cycles": ...}].
 //
 // Outputs in --out (default out/sim/<scenario>): metrics.json, trace.csv, com_lateral.png, roll_rate.png,
 // step_timing.png (gnuplot, when installed). One summary line on stdout.
 #include "naowalk/module/config.hpp"
 #include "naowalk/sim/scenario.hpp"
 #include "naowalk/sim/sim_parameters.hpp"
+
+#include "../../src/sim/experiments.hpp"  // tilt-release, push-walk-on-spot, push-sweep (issue 6)
 
 #include <boost/program_options.hpp>
 
@@ -24,6 +37,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -89,10 +103,14 @@ int main(int argc, char** argv) {
       ("push-duration", po::value<double>(), "push duration [s] (default 0.1)")
       ("push-height", po::value<double>(), "push height above the torso origin [m] (default 0)")
       ("tilt", po::value<double>(), "initial roll onto a sole edge [rad] (> 0: onto the right sole)")
+      ("fault", po::value<std::vector<std::string>>()->composing(),
+       "inject a device fault KIND@TIME[xCYCLES] (repeatable; kinds: imu-nan imu-inf joint-nan joint-inf imu-stuck "
+       "fsr-dropout fsr-saturation skip late duplicate truncated close restart)")
       ("physics-dt", po::value<double>(), "MuJoCo time step [s] (default 0.001)")
       ("period", po::value<double>(), "control period [s] (default 0.01; 0.012 for a V6 with LoLA)")
       ("realtime", "pace the device by the wall clock (default: lock-step, deterministic)")
       ("no-figures", "do not run gnuplot")
+      ("threads", po::value<int>(), "push-sweep: worker threads (default: all cores)")
       ("verbose", "print the in-process module's messages");
   po::variables_map vm;
   try {
@@ -117,6 +135,27 @@ int main(int argc, char** argv) {
 
   try {
     const std::string name = vm["scenario"].as<std::string>();
+    // Issue 6 experiments: in process on the closed loop (src/sim/experiments.hpp), every configuration
+    // unless --balance; the module behind the socket is the other scenarios' path (and --external's).
+    if (isExperiment(name) && (name == "push-sweep" || !vm.count("external"))) {
+      ExperimentCliOptions x;
+      x.out_dir = vm.count("out") ? vm["out"].as<std::string>() : (fs::path("out/sim") / name).string();
+      x.sim = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
+                                                           : defaultParametersPath());
+      if (vm.count("seed")) x.sim.seed = vm["seed"].as<std::uint64_t>();
+      if (vm.count("config")) x.engine = module::loadConfigFile(vm["config"].as<std::string>()).engine;
+      if (vm.count("balance")) {
+        const std::string b = vm["balance"].as<std::string>();
+        if (!parseBalanceMode(b.c_str(), x.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both");
+        x.has_balance = true;
+      }
+      if (vm.count("tilt")) x.tilt = vm["tilt"].as<double>();
+      if (vm.count("push-impulse")) x.impulse = vm["push-impulse"].as<double>();
+      if (vm.count("seconds")) x.seconds = vm["seconds"].as<double>();
+      if (vm.count("threads")) x.threads = vm["threads"].as<int>();
+      x.figures = !vm.count("no-figures");
+      return runExperimentCli(name, x);
+    }
     Scenario sc = fs::exists(name) && !fs::is_directory(name) ? loadScenarioFile(name) : builtinScenario(name);
 
     RunOptions opt;
@@ -146,7 +185,15 @@ int main(int argc, char** argv) {
       const std::string b = vm["balance"].as<std::string>();
       if (!parseBalanceMode(b.c_str(), sc.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both");
     }
+    const bool soak = name == "soak";
+    if (soak) {  // the random segments are drawn for the requested length and seed
+      const BalanceMode b = sc.balance;
+      sc = soakScenario(vm.count("seconds") ? vm["seconds"].as<double>() : 3600.0, opt.sim.seed);
+      sc.balance = b;
+    }
     if (vm.count("seconds")) sc.seconds = vm["seconds"].as<double>();
+    if (vm.count("fault"))
+      for (const std::string& f : vm["fault"].as<std::vector<std::string>>()) sc.faults.push_back(parseFaultSpec(f));
     if (vm.count("tilt")) sc.initial_roll = vm["tilt"].as<double>();
     const bool push_option = vm.count("push-impulse") || vm.count("push-time") || vm.count("push-phase") ||
                              vm.count("push-direction") || vm.count("push-duration") || vm.count("push-height");
@@ -193,8 +240,60 @@ int main(int argc, char** argv) {
     if (opt.external)
       std::fprintf(stderr, "naowalk-sim: waiting for naowalk-module on %s (start it with --device %s)\n",
                    opt.device_path.c_str(), opt.device_path.c_str());
+    if (soak) {
+      // An hour of trace rows would be ~200 MB: the soak keeps none, checks every row instead, logs every cycle.
+      opt.keep_trace = false;
+      opt.log_path = (out / "soak.nwlog").string();
+      opt.control_traffic_period = 0.02;
+      opt.max_realtime_factor = 6.0;  // ~10 min for an hour; the log writer keeps up (14x dropped 125 records)
+    }
+    std::uint64_t rows = 0, non_finite = 0, out_of_limits = 0;
+    opt.on_row = [&](const TraceRow& row) {
+      ++rows;
+      for (std::size_t j = 0; j < kJointCount; ++j) {
+        const double q = row.command[j];
+        const JointLimit& l = jointLimit(static_cast<Joint>(j));
+        if (!std::isfinite(q)) ++non_finite;
+        else if (q < l.min - 1e-3 || q > l.max + 1e-3) ++out_of_limits;
+      }
+    };
     const RunResult r = runScenario(sc, opt);
     if (printed && tty) std::fprintf(stderr, "\n");
+    if (soak) {
+      const module::ModuleStatus& st = r.module_status;
+      const long growth = r.rss_end_kb - r.rss_start_kb;
+      const bool log_complete = r.log_records >= 0 && static_cast<std::uint64_t>(r.log_records) == st.cycles &&
+                                st.log_drops == 0;
+      const bool ok = !r.fell && st.falls == 0 && r.missed_answers == 0 && st.missed_deadlines == 0 &&
+                      non_finite == 0 && out_of_limits == 0 && log_complete && growth < 1024 &&
+                      r.control_failures == 0 && r.answers == r.well_formed_sent;
+      std::printf("SOAK %s: %.1f s simulated (lock-step %s) in %.0f s wall, %llu cycles, %zu pushes, %zu events\n"
+                  "  falls %s (module falls %llu), final state %s\n"
+                  "  packets %llu, answers %llu, missed answers %llu, watchdog holds %llu, invalid commands %llu\n"
+                  "  command rows %llu: non-finite %llu, out of limits %llu\n"
+                  "  log %s: %lld records for %llu module cycles, %llu drops\n"
+                  "  control endpoint: %llu lines answered, %llu failures\n"
+                  "  VmRSS %ld kB after warm-up, %ld kB at the end: growth %ld kB (limit 1024)\n",
+                  ok ? "PASSED" : "FAILED", r.sim_seconds, r.lock_step ? "yes" : "no", r.wall_seconds,
+                  static_cast<unsigned long long>(r.cycles), r.pushes.size(), sc.events.size(),
+                  r.fell ? ("FELL at " + std::to_string(r.fall_time) + " s").c_str() : "0",
+                  static_cast<unsigned long long>(st.falls), r.final_state.c_str(),
+                  static_cast<unsigned long long>(r.well_formed_sent), static_cast<unsigned long long>(r.answers),
+                  static_cast<unsigned long long>(r.missed_answers),
+                  static_cast<unsigned long long>(st.missed_deadlines),
+                  static_cast<unsigned long long>(st.invalid_commands), static_cast<unsigned long long>(rows),
+                  static_cast<unsigned long long>(non_finite), static_cast<unsigned long long>(out_of_limits),
+                  log_complete ? "complete" : "INCOMPLETE", static_cast<long long>(r.log_records),
+                  static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.log_drops),
+                  static_cast<unsigned long long>(r.control_lines),
+                  static_cast<unsigned long long>(r.control_failures), r.rss_start_kb, r.rss_end_kb, growth);
+      std::ofstream f(out / "metrics.json");
+      writeMetricsJson(r, f);
+      std::printf("  metrics: %s\n", (out / "metrics.json").string().c_str());
+      std::error_code ec;
+      fs::remove(opt.log_path, ec);  // ~1.4 GB for an hour; its completeness is what was checked
+      return ok ? 0 : 3;
+    }
 
     {
       std::ofstream f(out / "trace.csv");

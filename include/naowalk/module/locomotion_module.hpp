@@ -10,7 +10,12 @@
 // * Lifecycle: disconnected → ramp (≈1 s blend from the measured joint angles and stiffness to the engine's
 //   standing output, so nothing jumps) → standing ⇄ walking → stopping → standing; fallen (torso tilt from the
 //   IMU `Angles`, backed by the accelerometer) → protective posture, low stiffness; sitting → rest (stiffness 0,
-//   the measured angles commanded). `wakeUp` leaves rest and fallen through the ramp.
+//   the measured angles commanded). `wakeUp` leaves rest and fallen through the ramp. A fall is also declared when
+//   the step-timing controller reports "not recoverable" (not even the outer-edge pivot rebounds, Eq. 12–14) for
+//   `fall_not_recoverable_cycles` consecutive cycles — earlier than the tilt, while the robot is still tipping.
+// * Sensor faults are counted (status and CycleFlags), not corrected: a bit-identical IMU (stuck), FSRs that read
+//   nothing or more than any stance can load (dropout / saturation), an arrival gap (skipped or late packet), a
+//   packet identical to the previous one (duplicate). Non-finite readings make the packet undecodable (hold).
 // * Safe hold: if the engine's command is non-finite or out of range, the previous command that went out (or
 //   the measured pose with the measured stiffness when there is none) is sent instead and counted. A watchdog
 //   thread sends the same pre-encoded hold if no answer has left `answer_deadline` after the packet arrived
@@ -41,6 +46,7 @@
 // | watchdog_poll | s | 0.0005 | watchdog polling period (the hold goes out within deadline + poll) |
 // | fall_angle | rad | 0.8 | torso tilt (larger of abs(roll), abs(pitch)) beyond which the robot counts as falling |
 // | fall_cycles | – | 5 | consecutive cycles beyond fall_angle before the fallen state is entered |
+// | fall_not_recoverable_cycles | – | 5 | consecutive cycles the step-timing controller flags "not recoverable" (Telemetry::timing.not_recoverable) before the fallen state is entered; 0 disables |
 // | fallen_stiffness | 0..1 | 0.1 | stiffness of the protective posture |
 // | fallen_blend_time | s | 0.2 | blend from the last command into the protective posture |
 // | period_tolerance | – | 0.1 | relative period mismatch (measured vs. engine cycle_time) that is reported |
@@ -137,6 +143,12 @@ struct ModuleStatus {
   std::uint64_t connects = 0;          ///< successful device connections
   std::uint64_t log_drops = 0;         ///< log records dropped because the writer fell behind
   std::uint64_t mailbox_drops = 0;     ///< API calls rejected because the mailbox was full
+  std::uint64_t imu_stuck = 0;         ///< packets whose IMU values are bit-identical to the previous packet's
+  std::uint64_t fsr_faults = 0;        ///< awake packets with an implausible FSR total (dropout / saturation)
+  std::uint64_t packet_gaps = 0;       ///< packet intervals > 1.5 engine cycle times (skipped or late packets)
+  std::uint64_t duplicate_packets = 0; ///< packets byte-identical to the previous one
+  std::uint64_t falls = 0;             ///< entries into the fallen state
+  std::uint64_t not_recoverable_falls = 0;  ///< of these, declared by the step-timing "not recoverable" flag
   double last_cycle_time = 0.0;        ///< s, packet received → answer written, last cycle
   double max_cycle_time = 0.0;         ///< s, worst since start
   double measured_period = 0.0;        ///< s, mean packet interval (0 until measured)
@@ -163,6 +175,12 @@ enum CycleFlags : std::uint32_t {
   kFlagWatchdog = 1u << 2,         ///< the watchdog sent the hold because the cycle missed its deadline
   kFlagDecodeError = 1u << 3,      ///< the sensor packet did not decode (the frame is the previous one)
   kFlagEngineSwap = 1u << 4,       ///< a rebuilt engine was swapped in at this cycle
+  kFlagImuStuck = 1u << 5,         ///< IMU values bit-identical to the previous packet's
+  kFlagFsrFault = 1u << 6,         ///< FSR total implausible while awake (dropout or saturation)
+  kFlagPacketGap = 1u << 7,        ///< the packet arrived > 1.5 cycle times after the previous one
+  kFlagDuplicate = 1u << 8,        ///< the packet is byte-identical to the previous one
+  kFlagFall = 1u << 9,             ///< the fallen state was entered in this cycle
+  kFlagNotRecoverable = 1u << 10,  ///< the step-timing controller flagged "not recoverable" in this cycle
 };
 
 /// The module's part of a cycle-log record's telemetry blob. The blob (CycleLogHeader::telemetry_version =
@@ -192,6 +210,7 @@ class LocomotionModule {
     double watchdog_poll = 0.0005;
     double fall_angle = 0.8;
     int fall_cycles = 5;
+    int fall_not_recoverable_cycles = 5;
     double fallen_stiffness = 0.1;
     double fallen_blend_time = 0.2;
     double period_tolerance = 0.1;
@@ -279,6 +298,8 @@ void visitModuleParameters(LocomotionModule::Parameters& p, Visitor&& v) {
   v("watchdog_poll", p.watchdog_poll, "s", "watchdog polling period");
   v("fall_angle", p.fall_angle, "rad", "torso tilt beyond which the robot counts as falling");
   v("fall_cycles", p.fall_cycles, "-", "consecutive tilted cycles before the fallen state");
+  v("fall_not_recoverable_cycles", p.fall_not_recoverable_cycles, "-",
+    "consecutive step-timing 'not recoverable' cycles before the fallen state (0: off)");
   v("fallen_stiffness", p.fallen_stiffness, "0..1", "stiffness of the protective posture");
   v("fallen_blend_time", p.fallen_blend_time, "s", "blend into the protective posture");
   v("period_tolerance", p.period_tolerance, "-", "relative period mismatch that is reported");
