@@ -1,6 +1,7 @@
 #include "closed_loop.hpp"  // src/sim (not installed)
 
 #include "naowalk/module/lola.hpp"
+#include "naowalk/sim/device_server.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -23,14 +24,7 @@ double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 // The module's conversion path (locomotion_module.cpp): raw LoLA fields → packet → SI frame.
 SensorFrame frameFrom(const RawSensors& s, double time) noexcept {
   module::LolaSensorPacket p;
-  p.accelerometer = s.accelerometer;
-  p.gyroscope = s.gyroscope;
-  p.angles = s.angles;
-  p.fsr = s.fsr;
-  for (std::size_t i = 0; i < kJointCount; ++i) {
-    p.position[i] = static_cast<float>(s.position[i]);
-    p.stiffness[i] = static_cast<float>(s.stiffness[i]);
-  }
+  fillSensorPacket(s, p);
   return module::toSensorFrame(p, time);
 }
 

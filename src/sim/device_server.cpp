@@ -260,17 +260,18 @@ void SimDeviceServer::setCommand(const MotorCommand& c) noexcept {
   command_ = module::toMotorCommand(actuator_);
 }
 
-void SimDeviceServer::fillPacket() noexcept {
-  const RawSensors& s = robot_.sensors();
-  packet_.accelerometer = s.accelerometer;
-  packet_.gyroscope = s.gyroscope;
-  packet_.angles = s.angles;
-  packet_.fsr = s.fsr;
+void fillSensorPacket(const RawSensors& s, module::LolaSensorPacket& p) noexcept {
+  p.accelerometer = s.accelerometer;
+  p.gyroscope = s.gyroscope;
+  p.angles = s.angles;
+  p.fsr = s.fsr;
   for (std::size_t i = 0; i < kJointCount; ++i) {
-    packet_.position[i] = static_cast<float>(s.position[i]);
-    packet_.stiffness[i] = static_cast<float>(s.stiffness[i]);
+    p.position[i] = static_cast<float>(s.position[i]);
+    p.stiffness[i] = static_cast<float>(s.stiffness[i]);
   }
 }
+
+void SimDeviceServer::fillPacket() noexcept { fillSensorPacket(robot_.sensors(), packet_); }
 
 bool SimDeviceServer::applyAnswer(const std::uint8_t* data, std::size_t n) noexcept {
   // decodeActuatorPacket merges: keys absent from this packet keep their previous values (LoLA keeps the

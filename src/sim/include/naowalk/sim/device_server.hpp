@@ -116,6 +116,10 @@ struct CycleOutcome {
   double sensor_time = 0.0;   ///< s, SimRobot time of the frame that was sent
 };
 
+/// Copy the simulated robot's raw readings into a LoLA sensor packet (the fields LoLA carries; the rest keep
+/// the packet's idle defaults). The one mapping shared by the device server and the in-process closed loop.
+void fillSensorPacket(const RawSensors& s, module::LolaSensorPacket& p) noexcept;
+
 class SimDeviceServer {
  public:
   using Parameters = DeviceServerParameters;
