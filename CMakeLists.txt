@@ -14,12 +14,16 @@ endif()
 option(NAOWALK_BUILD_TESTS "Build the tests" ON)
 option(NAOWALK_BUILD_TOOLS "Build naowalk-pattern, naowalk-bench and the other tools" ON)
 option(NAOWALK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(NAOWALK_FUZZ "Build the libFuzzer harnesses in test/fuzz (clang only; tools/fuzz.sh)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(NaowalkWarnings)
 
 if(NAOWALK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC's -Wmaybe-uninitialized gives false positives under -fsanitize=address (different inlining), e.g. in
+  # boost::property_tree's stream_translator; with -Werror they would break the sanitizer build.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -32,6 +36,9 @@ endif()
 if(NAOWALK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+if(NAOWALK_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()
 
 # ---- install: headers, library and a CMake package (find_package(naowalk CONFIG)) ----

@@ -8,3 +8,6 @@ build=${NAOWALK_BUILD_DIR:-build}
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" -j"$(nproc)"
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" "$@"
+# Then the whole suite under ASan+UBSan (build-asan) and a 60-second smoke of every fuzz harness (build-fuzz).
+tools/sanitize-tests.sh "$@"
+tools/fuzz.sh 60

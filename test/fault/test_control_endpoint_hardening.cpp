@@ -101,7 +101,11 @@ TEST_CASE(floods_endless_lines_and_churn_do_not_grow_memory) {
   CHECK_LT(endless_sent, 4 << 20);  // the endless line was cut off (it would have taken ~all 4 MB/s otherwise)
   CHECK_GT(refused, 100);       // the limit held through the churn
   CHECK_LE(ep->clientCount(), 4u);
+#if defined(__SANITIZE_ADDRESS__)
+  (void)rss1;  // ASan quarantines freed memory, so resident size says nothing about bounded buffers there
+#else
   CHECK_LT(rss1 - rss0, 1024);  // bounded buffers: < 1 MB growth
+#endif
   // A well-behaved client is still served.
   ControlClient good;
   a.close();
