@@ -182,17 +182,18 @@ DecodeError Reader::readBool(bool& v) noexcept {
   return DecodeError::None;
 }
 
-DecodeError Reader::readMapHeader(std::uint32_t& count) noexcept {
+DecodeError Reader::readContainerHeader(std::uint8_t fix, std::uint8_t tag16, std::uint8_t tag32,
+                                        std::uint32_t& count) noexcept {
   if (!has(1)) return DecodeError::Truncated;
   const std::uint8_t b = data_[pos_];
-  if (b >= 0x80 && b <= 0x8f) {
+  if (b >= fix && b <= fix + 0x0f) {
     count = b & 0x0fu;
     pos_ += 1;
-  } else if (b == 0xde) {
+  } else if (b == tag16) {
     if (!has(3)) return DecodeError::Truncated;
     count = static_cast<std::uint32_t>(be(pos_ + 1, 2));
     pos_ += 3;
-  } else if (b == 0xdf) {
+  } else if (b == tag32) {
     if (!has(5)) return DecodeError::Truncated;
     count = static_cast<std::uint32_t>(be(pos_ + 1, 4));
     pos_ += 5;
@@ -202,24 +203,12 @@ DecodeError Reader::readMapHeader(std::uint32_t& count) noexcept {
   return DecodeError::None;
 }
 
+DecodeError Reader::readMapHeader(std::uint32_t& count) noexcept {
+  return readContainerHeader(0x80, 0xde, 0xdf, count);
+}
+
 DecodeError Reader::readArrayHeader(std::uint32_t& count) noexcept {
-  if (!has(1)) return DecodeError::Truncated;
-  const std::uint8_t b = data_[pos_];
-  if (b >= 0x90 && b <= 0x9f) {
-    count = b & 0x0fu;
-    pos_ += 1;
-  } else if (b == 0xdc) {
-    if (!has(3)) return DecodeError::Truncated;
-    count = static_cast<std::uint32_t>(be(pos_ + 1, 2));
-    pos_ += 3;
-  } else if (b == 0xdd) {
-    if (!has(5)) return DecodeError::Truncated;
-    count = static_cast<std::uint32_t>(be(pos_ + 1, 4));
-    pos_ += 5;
-  } else {
-    return b == 0xc1 ? DecodeError::Malformed : DecodeError::WrongType;
-  }
-  return DecodeError::None;
+  return readContainerHeader(0x90, 0xdc, 0xdd, count);
 }
 
 DecodeError Reader::readInt(std::int64_t& v) noexcept {

@@ -88,6 +88,10 @@ class Reader {
  private:
   bool has(std::size_t k) const noexcept { return n_ - pos_ >= k; }
   std::uint64_t be(std::size_t at, unsigned bytes) const noexcept;
+  /// Map and array headers share one layout: a fix form (count in the low 4 bits of `fix`..`fix`+15), a
+  /// 16-bit form (`tag16`) and a 32-bit form (`tag32`).
+  DecodeError readContainerHeader(std::uint8_t fix, std::uint8_t tag16, std::uint8_t tag32,
+                                  std::uint32_t& count) noexcept;
 
   const std::uint8_t* data_;
   std::size_t n_;
