@@ -4,10 +4,10 @@
 #include "allocation_counter.hpp"  // this binary counts heap allocations
 #include "check.hpp"
 #include "naowalk/walking_engine.hpp"
+#include "synthetic_robot.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 using namespace naowalk;
 
@@ -16,34 +16,7 @@ namespace {
 constexpr BalanceMode kModes[] = {BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
                                   BalanceMode::Both};
 
-/// An ideal robot: joints follow the command exactly, the torso stays upright, the IMU has a little
-/// noise (so it is not "stuck"), the support foot carries the weight.
-struct IdealRobot {
-  std::mt19937 rng{42};
-  std::normal_distribution<double> noise{0.0, 1e-4};
-  double roll = 0.0;  // torso roll the IMU reports [rad]
-  bool on_left_outer_edge = false;  // the robot rests on the outer (+y) edge of the left sole
-
-  SensorFrame sense(const MotorCommand& cmd, const Telemetry& t) {
-    SensorFrame s;
-    s.time = t.time;
-    s.position = cmd.position;
-    s.gyro = Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-    s.accelerometer =
-        Eigen::Vector3d(noise(rng), kGravity * std::sin(roll) + noise(rng), kGravity * std::cos(roll));
-    const double w = 5.3 * kGravity / 4.0;
-    const double left = t.support == Support::Right ? 0.0 : (t.support == Support::Left ? 1.0 : 0.5);
-    for (int i = 0; i < 4; ++i) {
-      s.fsr[i] = left * w;
-      s.fsr[4 + i] = (1.0 - left) * w;
-    }
-    if (on_left_outer_edge) {  // only the left foot's outer sensors (FrontLeft, RearLeft) carry the robot
-      s.fsr = {};
-      s.fsr[0] = s.fsr[2] = 2.0 * w;
-    }
-    return s;
-  }
-};
+using IdealRobot = SyntheticRobot;  // src/support/synthetic_robot.hpp, seed 42
 
 double maxJointStep(const MotorCommand& a, const MotorCommand& b) {
   double m = 0.0;

@@ -8,13 +8,13 @@
 #include "naowalk/leg_kinematics.hpp"
 #include "naowalk/preview_mpc.hpp"
 #include "naowalk/walking_engine.hpp"
+#include "synthetic_robot.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -42,26 +42,6 @@ naowalk::WalkRequest requestAt(long k) {
   }
 }
 
-/// Sensor input of an ideal robot: joints follow the command, upright IMU with a little noise, weight on
-/// the support foot — enough for the estimator and controllers to run their real paths.
-struct SyntheticRobot {
-  std::mt19937 rng{1};
-  std::normal_distribution<double> noise{0.0, 1e-4};
-  naowalk::SensorFrame sense(const naowalk::MotorCommand& cmd, const naowalk::Telemetry& t) {
-    naowalk::SensorFrame s;
-    s.time = t.time;
-    s.position = cmd.position;
-    s.gyro = Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-    s.accelerometer = Eigen::Vector3d(noise(rng), noise(rng), naowalk::kGravity);
-    const double left = t.support == naowalk::Support::Right ? 0.0 : (t.support == naowalk::Support::Left ? 1.0 : 0.5);
-    for (int i = 0; i < 4; ++i) {
-      s.fsr[i] = left * 13.0;
-      s.fsr[4 + i] = (1.0 - left) * 13.0;
-    }
-    return s;
-  }
-};
-
 struct CycleCost {
   double median, p99, max;
   long allocations;
@@ -71,7 +51,7 @@ CycleCost measureConfiguration(naowalk::BalanceMode mode, long cycles, std::vect
   using namespace naowalk;
   WalkingEngine engine;
   engine.setBalanceMode(mode);
-  SyntheticRobot robot;
+  SyntheticRobot robot(1);
   MotorCommand cmd = engine.step(SensorFrame{}, WalkRequest::walkOnSpot());
   for (long k = 0; k < 200; ++k) cmd = engine.step(robot.sense(cmd, engine.telemetry()), requestAt(k));  // warm-up
   AllocationCounter::reset();
