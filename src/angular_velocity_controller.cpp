@@ -96,6 +96,9 @@ AngularVelocityController::AngularVelocityController(const Parameters& p)
   require(finite(p.gain) && p.gain >= 0.0 && p.gain <= 10.0, who, "gain", "in [0, 10] m/rad");
   require(finite(p.max_offset) && p.max_offset >= 0.0 && p.max_offset <= 0.2, who, "max_offset",
           "in [0, 0.2] m");
+  require(finite(p.rate_time) && p.rate_time >= 0.0 && p.rate_time <= 1.0, who, "rate_time", "in [0, 1] s");
+  require(finite(p.walking_rate_time) && p.walking_rate_time >= 0.0 && p.walking_rate_time <= 1.0, who,
+          "walking_rate_time", "in [0, 1] s");
   require(p.lag_cycles >= 0 && p.lag_cycles <= kMaxLag, who, "lag_cycles", "in [0, 32]");
   reset();
 }
@@ -126,8 +129,12 @@ AngularVelocityOutput AngularVelocityController::update(const AngularVelocityInp
   const int old = (head_ - params_.lag_cycles + (kMaxLag + 1)) % (kMaxLag + 1);
   out.delayed_state = history_[static_cast<std::size_t>(old)];
 
-  // Eq. 7: y_c = −K_c θ, limited so that the yield cannot exceed a sole half-width by itself.
-  out.raw_offset = in.enabled ? -params_.gain * theta : 0.0;
+  // Eq. 7, y_c = −K_c θ, limited to max_offset, with a phase lead (rate_time, derivative of θ): the 40 ms lag and the MPC's own response put
+  // the proportional yield half a rocking period late on the simulated robot; the lead gives the FZMP
+  // shift the phase paper §4.1 describes (away from the axis while θ grows, toward it while θ shrinks).
+  const double rate = finite(in.sole_angle_rate) ? in.sole_angle_rate : 0.0;
+  const double lead = in.walking ? params_.walking_rate_time : params_.rate_time;
+  out.raw_offset = in.enabled ? -params_.gain * (theta + lead * rate) : 0.0;
   out.offset = std::clamp(out.raw_offset, -params_.max_offset, params_.max_offset);
   out.offset_limited = out.offset != out.raw_offset;
 

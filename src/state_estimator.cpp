@@ -57,6 +57,8 @@ StateEstimator::StateEstimator(const Parameters& p) : params_(p) {
   require(finite(p.velocity_time_constant) && p.velocity_time_constant >= 0.0, "velocity_time_constant",
           "finite and >= 0 s");
   require(p.stuck_cycles >= 0 && p.stuck_cycles <= kMaxStuck, "stuck_cycles", "in [0, 60]");
+  require(p.sole_angle_source == 0 || p.sole_angle_source == 1, "sole_angle_source",
+          "0 (torso roll) or 1 (kinematic: support sole)");
   reset();
 }
 
@@ -154,7 +156,18 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
   const double roll_cmd_delayed = roll_cmd_[delayed];
   const double roll_rate = st.imu_stuck || st.gyro_invalid ? 0.0 : st.angular_velocity.x();
   st.commanded_torso_roll_delayed = roll_cmd_delayed;
-  st.sole_angle_raw = -(st.roll - roll_cmd_delayed);
+  if (params_.sole_angle_source == 1) {
+    // The support sole's z axis in the (yaw-free) world frame; roll > 0 tilts it toward −y.
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(st.pitch, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(st.roll, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    const Eigen::Vector3d z = R * in.support_sole_torso.linear().col(2);
+    st.sole_angle_raw = -std::atan2(-z.y(), z.z());
+  } else {
+    st.sole_angle_raw = -(st.roll - roll_cmd_delayed);
+  }
+  // The rate from the gyro for both sources: differentiating the encoders would amplify their 1.5 mrad
+  // quantisation to 0.15 rad/s at 100 Hz.
   st.sole_angle_rate = -(roll_rate - (roll_cmd_delayed - last_roll_cmd_delayed_) / dt);
   last_roll_cmd_delayed_ = roll_cmd_delayed;
   for (int f = 0; f < 2; ++f) {

@@ -374,7 +374,9 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   //    offset enters the feedback only, and the commanded state is bounded in phase space (Fig. 5).
   const bool avc_on = usesAvc(balance_);
   const double support_y = side == Side::Left ? now.left.y : now.right.y;
-  telemetry_.avc = avc_.update({telemetry_.estimate.sole_angle, state_y_, support_y, side, avc_on});
+  const EstimatedState& est = telemetry_.estimate;
+  telemetry_.avc = avc_.update({est.sole_angle, est.sole_angle_rate, state_y_, support_y, side, avc_on,
+                                isWalking()});
   const Eigen::Vector3d seen_y = avc_on ? telemetry_.avc.fused_state : state_y_;
   const double ux = mpc_x_.jerk(state_x_, ref_x_.data());
   const double uy = mpc_y_.jerk(seen_y, ref_y_.data());

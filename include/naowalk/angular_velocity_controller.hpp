@@ -99,10 +99,12 @@ class LateralPhaseBounds {
 /// Inputs of one cycle.
 struct AngularVelocityInput {
   double sole_angle = 0.0;  ///< θ [rad], lateral sign (θ > 0 leans toward +y), lag-aligned (StateEstimator)
+  double sole_angle_rate = 0.0;  ///< dθ/dt [rad/s] (the phase lead; torso gyro, StateEstimator)
   Eigen::Vector3d com_state = Eigen::Vector3d::Zero();  ///< commanded lateral CoM [y, ẏ, ÿ] of the MPC
   double support_y = 0.0;   ///< lateral position of the support sole centre [m], same axis as com_state
   Side support = Side::Left;
   bool enabled = true;      ///< false: y_c = 0 (open loop), bounds still applied and the lag line fed
+  bool walking = false;     ///< selects walking_rate_time instead of rate_time
 };
 
 /// Outputs of one cycle (also telemetry).
@@ -120,7 +122,9 @@ class AngularVelocityController {
  public:
   struct Parameters {
     double gain = 0.5;
-    double max_offset = 0.05;
+    double max_offset = 0.10;
+    double rate_time = 0.3;
+    double walking_rate_time = 0.0;
     int lag_cycles = 4;
     LateralPhaseBounds::Parameters bounds;
   };

@@ -23,6 +23,12 @@
 //   contact of a foot sets that foot's zero (θ_zero[foot] = θ_raw): the sole is flat, so whatever θ_raw
 //   shows then is drift or model offset. θ = θ_raw − θ_zero[support]. `sole_angle_outward` = sign(support)·θ
 //   (> 0 tipping over the outer edge of the support foot).
+//   `sole_angle_source` 1 (kinematic) measures the sole itself instead: θ_raw = −roll of the support sole
+//   in the world, R(roll, pitch)·R_torso→sole from the FK of the *measured* joints. The paper's torso roll
+//   counts every deflection of the leg servos under load as tipping (two roll joints in series yield
+//   ≈ 0.04 rad under the weight on one sole edge on the simulated Nao), and keeps changing while the sole
+//   already lies flat; the kinematic angle does not, and needs no command lag line (the soles are always
+//   commanded flat, the encoders are sampled with the IMU).
 // * Measured CoM relative to the support sole point in the `support ground` frame (origin at the support
 //   sole point, z vertical up, x along the support sole's heading): rotated by the estimated roll/pitch,
 //   low-pass filtered (`com_time_constant`), velocity by differentiation and low-pass
@@ -67,6 +73,7 @@
 // | com_time_constant      | s      | 0.01    | CoM position low-pass τ (0: none)                            |
 // | velocity_time_constant | s      | 0.03    | CoM velocity low-pass τ (0: none)                            |
 // | stuck_cycles           | –      | 5       | repeated identical IMU frames that flag a stuck IMU (0: off) |
+// | sole_angle_source      | –      | 1       | θ from 0: the torso roll (paper), 1: the support sole (kinematic) |
 #pragma once
 
 #include <naowalk/types.hpp>
@@ -172,6 +179,7 @@ class StateEstimator {
     double com_time_constant = 0.01;
     double velocity_time_constant = 0.03;
     int stuck_cycles = 5;
+    int sole_angle_source = 1;
   };
   static constexpr int kMaxLag = 32;
   static constexpr int kMaxStuck = 60;

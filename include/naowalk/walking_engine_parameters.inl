@@ -44,8 +44,11 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("estimator.com_time_constant", p.estimator.com_time_constant, "s", "measured CoM low-pass");
   v("estimator.velocity_time_constant", p.estimator.velocity_time_constant, "s", "measured CoM velocity low-pass");
   v("estimator.stuck_cycles", p.estimator.stuck_cycles, "cycles", "identical IMU frames that flag a stuck IMU");
+  v("estimator.sole_angle_source", p.estimator.sole_angle_source, "-", "sole angle from 0 = torso roll (paper), 1 = support sole (kinematic)");
   v("avc.gain", p.avc.gain, "m/rad", "K_c of Eq. 7 (paper: 0.5)");
   v("avc.max_offset", p.avc.max_offset, "m", "limit of the offset y_c");
+  v("avc.rate_time", p.avc.rate_time, "s", "standing: y_c = -K_c (theta + rate_time dtheta/dt); 0 = Eq. 7");
+  v("avc.walking_rate_time", p.avc.walking_rate_time, "s", "the same while walking (0: Eq. 7)");
   v("avc.bounds.outer_edge", p.avc.bounds.outer_edge, "m", "phase-space bound: CoM up to the outer sole edge");
   v("avc.bounds.inner_reach", p.avc.bounds.inner_reach, "m", "phase-space bound: inward reach of CoM/capture point");
   v("avc.bounds.max_velocity", p.avc.bounds.max_velocity, "m/s", "phase-space bound: lateral CoM speed");

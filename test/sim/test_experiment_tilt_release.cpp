@@ -3,9 +3,10 @@
 // Issue 6 acceptance: with angular-velocity control the first-rebound peak roll rate is reduced by ≥ 80 %
 // and the robot settles within 1.5 s; without it the reduction is clearly smaller and the robot keeps
 // oscillating for ≥ 2.5 s. Measured (tools/experiments/experiments.md): open loop reduction 0.255, settled
-// 1.11 s (the simulated robot is far more damped than the real one); with the controller (running while
-// the robot is held, as on the real robot) reduction 0.33, settled 1.60 s. Not met: the values are pinned
-// tightly next to the documented targets (kTarget*), so any change of model, estimator or controller shows.
+// 1.11 s; with the controller (the kinematic sole angle and the standing phase lead, running while the
+// robot is held as on the real robot) reduction 0.96, settled 0.64 s, one rebound. The open-loop part of
+// the acceptance (≥ 2.5 s of oscillation) is not met: the simulated robot is far more damped than the
+// real one; the checks pin the measured values so that a change of the model shows.
 #include "check.hpp"
 
 #include "../../src/sim/experiments.hpp"
@@ -66,27 +67,38 @@ TEST_CASE(tilt_release_angular_velocity_control) {
   std::printf("avc:  %s  (target: reduction >= %.2f, settle <= %.2f s)\n", toJson(m).c_str(), kTargetReduction,
               kTargetSettle);
   CHECK(!m.fell);
-  // Neither target is met: settled 1.60 s (target 1.5 s), reduction 0.33 (target 0.80), K_c = 0.5. A fix
-  // that reaches them fails these checks on purpose: then assert kTargetSettle / kTargetReduction.
-  CHECK_GE(m.settle_time_s, 1.5);
-  CHECK_LE(m.settle_time_s, 1.7);
-  CHECK_NEAR(m.first_rebound_reduction, 0.326, 0.03);
-  CHECK_GT(m.first_rebound_reduction, 0.255 + 0.03);  // but better than open loop (measured 0.255)
-  CHECK_EQ(m.oscillations, 7);
+  CHECK_GE(m.first_rebound_reduction, kTargetReduction);  // measured 0.96
+  CHECK_GE(m.settle_time_s, 0.0);
+  CHECK_LE(m.settle_time_s, kTargetSettle);  // measured 0.64 s
+  CHECK_LE(m.oscillations, 2);               // open loop: 5
 }
 
-TEST_CASE(switching_the_controller_on_at_the_release_makes_the_fall_faster) {
-  // The cause found for the old result (reduction 0.23 < open loop's): a controller switched on at the
-  // release sees the whole tilt at once; the step of y_c accelerates the CoM toward the edge, which moves
-  // the fictitious ZMP away from the rotation axis and speeds up the fall back (paper §4.1, Fig. 3).
+TEST_CASE(tilt_release_meets_the_targets_at_other_tilts) {
+  // Nearly the same targets for other initial tilts (measured 0.81 / 0.92 / 0.80 at seed 1; 0.78 – 0.97
+  // over tilts 0.05 – 0.2 rad and noise seeds 1 – 2).
+  for (double tilt : {0.05, 0.15, 0.2}) {
+    TiltReleaseOptions o;
+    o.tilt = tilt;
+    const TiltReleaseMetrics m = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
+    std::printf("avc, tilt %.2f: %s\n", tilt, toJson(m).c_str());
+    CHECK(!m.fell);
+    CHECK_GE(m.first_rebound_reduction, kTargetReduction - 0.05);
+    CHECK_LE(m.settle_time_s, kTargetSettle);
+    CHECK_GE(m.settle_time_s, 0.0);
+  }
+}
+
+TEST_CASE(the_phase_lead_is_what_damps_the_rebound) {
+  // Eq. 7 alone (rate_time 0) on the same robot: reduction 0.24, four rebounds — the proportional yield
+  // comes half a rocking period late (40 ms lag plus the MPC's response, period ≈ 0.45 s). The paper's
+  // torso-based θ with Eq. 7 alone (the previous default): 0.33, settled 1.60 s.
   TiltReleaseOptions o;
-  o.hold_open_loop = true;
-  const TiltReleaseMetrics late = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
-  const TiltReleaseMetrics open = tiltRelease(loop(), BalanceMode::Open, TiltReleaseOptions{});
-  const TiltReleaseMetrics held = tiltRelease(loop(), BalanceMode::AngularVelocity, TiltReleaseOptions{});
-  std::printf("avc switched on at the release: %s\n", toJson(late).c_str());
-  CHECK_GT(late.fall_peak, open.fall_peak + 0.05);  // measured 1.44 vs 1.34 rad/s
-  CHECK_LT(late.first_rebound_reduction, held.first_rebound_reduction - 0.05);  // 0.23 vs 0.33
+  o.engine.avc.rate_time = 0.0;
+  const TiltReleaseMetrics eq7 = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
+  std::printf("avc, Eq. 7 alone: %s\n", toJson(eq7).c_str());
+  CHECK(!eq7.fell);
+  CHECK_LT(eq7.first_rebound_reduction, 0.4);
+  CHECK_GE(eq7.oscillations, 3);
 }
 
 NAOWALK_TEST_MAIN()

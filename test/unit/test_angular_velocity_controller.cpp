@@ -62,12 +62,32 @@ TEST_CASE(eq7_makes_the_mpc_yield_toward_the_lean) {
   CHECK_GT(du, 25.0);  // Kx(0) ≈ 1936 (N = 100, NOTES §1): ≈ 29 m/s³ for 0.03 rad
 }
 
+TEST_CASE(phase_lead_standing_and_eq7_while_walking) {
+  // Standing: y_c = −K_c (θ + rate_time·θ̇); walking: walking_rate_time (default 0, pure Eq. 7).
+  AngularVelocityController avc;
+  const Eigen::Vector3d x(0.0, 0.0, 0.0);
+  AngularVelocityInput in = input(0.02, x);
+  in.sole_angle_rate = -0.5;  // returning toward flat
+  AngularVelocityOutput o = avc.update(in);
+  CHECK_NEAR(o.raw_offset, -0.5 * (0.02 + 0.3 * -0.5), 1e-15);  // +0.065 m: the lead reverses the yield
+  in.walking = true;
+  o = avc.update(in);
+  CHECK_NEAR(o.raw_offset, -0.5 * 0.02, 1e-15);
+  in.walking = false;
+  in.sole_angle_rate = std::numeric_limits<double>::quiet_NaN();  // a bad rate: no lead, θ still used
+  o = avc.update(in);
+  CHECK_NEAR(o.raw_offset, -0.01, 1e-15);
+  AngularVelocityController::Parameters p;
+  p.rate_time = -0.1;
+  CHECK_THROWS_WITH(AngularVelocityController{p}, std::invalid_argument, "rate_time");
+}
+
 TEST_CASE(offset_limit_disable_and_invalid_inputs) {
   AngularVelocityController avc;
   const Eigen::Vector3d x(0.0, 0.0, 0.0);
   AngularVelocityOutput o = avc.update(input(0.3, x));
   CHECK_NEAR(o.raw_offset, -0.15, 1e-15);
-  CHECK_EQ(o.offset, -0.05);
+  CHECK_EQ(o.offset, -avc.parameters().max_offset);
   CHECK(o.offset_limited);
   AngularVelocityInput off = input(0.3, x);
   off.enabled = false;

@@ -92,7 +92,9 @@ TEST_CASE(switching_configuration_mid_walk_does_not_jump_the_commands) {
 TEST_CASE(angular_velocity_term_follows_eq7_at_the_engine) {
   // The torso (and so the sole) leans toward +y: roll about x negative. Eq. 7: y_c = −K_c θ < 0, so the
   // lateral MPC sees the CoM further right and accelerates it toward the lean (+y) — the yielding motion.
-  WalkingEngine open, avc;
+  WalkingEngine::Parameters eq7;
+  eq7.avc.rate_time = 0.0;  // Eq. 7 alone (the standing phase lead is checked in its own unit test)
+  WalkingEngine open(eq7), avc(eq7);
   avc.setBalanceMode(BalanceMode::AngularVelocity);
   IdealRobot ro, ra;
   ro.roll = ra.roll = -0.04;

@@ -120,8 +120,14 @@ TEST_CASE(rocking_on_the_sole_edge_after_bias_estimation) {
   CHECK_GT(max_err_gyro_only, 5 * kHalfDegree);  // the test does stress the filter
 }
 
+StateEstimator::Parameters torsoSource() {
+  StateEstimator::Parameters p;
+  p.sole_angle_source = 0;  // the paper's θ: torso roll minus the lagged commanded torso roll
+  return p;
+}
+
 TEST_CASE(sole_angle_uses_the_lagged_command_and_resets_on_flat_contact) {
-  StateEstimator est;
+  StateEstimator est(torsoSource());
   Noise noise;
   SensorFrame f;
   EstimatorInput in;
@@ -163,7 +169,7 @@ TEST_CASE(sole_angle_uses_the_lagged_command_and_resets_on_flat_contact) {
 TEST_CASE(sole_angle_without_lag_alignment_would_be_wrong) {
   // Control: the same commanded sway with lag_cycles = 0 leaves a large false sole angle, i.e. the lag
   // alignment in the test above is what makes θ right.
-  StateEstimator::Parameters p;
+  StateEstimator::Parameters p = torsoSource();
   p.lag_cycles = 0;
   StateEstimator est(p);
   Noise noise;
@@ -181,6 +187,33 @@ TEST_CASE(sole_angle_without_lag_alignment_would_be_wrong) {
     if (k > 200) max_false = std::max(max_false, std::fabs(s.sole_angle));
   }
   CHECK_GT(max_false, 0.02);  // ≈ 0.1·2π·0.04 = 0.025 rad
+}
+
+TEST_CASE(kinematic_sole_angle_ignores_leg_deflection) {
+  // The torso leans 0.05 rad (roll > 0: toward −y) but the measured legs are deflected by 0.03 rad under
+  // the load, so the support sole itself is tipped by only 0.02 rad. The kinematic source reports the
+  // sole (θ = −0.02), the paper's torso source the torso (θ = −0.05).
+  const double torso_roll = 0.05, deflection = 0.03;
+  for (int source = 0; source < 2; ++source) {
+    StateEstimator::Parameters p;
+    p.sole_angle_source = source;
+    StateEstimator est(p);
+    Noise noise;
+    SensorFrame f;
+    leftOuterEdge(f);
+    EstimatorInput in;
+    in.support_sole_torso = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.05, -0.33));
+    in.support_sole_torso.linear() = Eigen::AngleAxisd(-deflection, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    for (int k = 0; k < 50; ++k) {
+      f.time = k * kT;
+      // a little noise: bit-identical frames would be flagged as a stuck IMU
+      synthImu(f, torso_roll, 0.0, 0.0, 0.02, 0.0, Eigen::Vector3d::Zero(), noise, 1e-4, 1e-3);
+      est.update(f, in);
+    }
+    const double expected = source == 1 ? -(torso_roll - deflection) : -torso_roll;
+    CHECK_NEAR(est.state().sole_angle, expected, 1e-3);
+    CHECK_NEAR(est.state().sole_angle_rate, 0.0, 1e-3);  // both sources: the (still) gyro
+  }
 }
 
 TEST_CASE(contact_hysteresis_and_flat_detection) {
@@ -402,6 +435,9 @@ TEST_CASE(parameter_validation) {
   p = {};
   p.stuck_cycles = 100;
   CHECK_THROWS_WITH(StateEstimator{p}, std::invalid_argument, "stuck_cycles");
+  p = {};
+  p.sole_angle_source = 2;
+  CHECK_THROWS_WITH(StateEstimator{p}, std::invalid_argument, "sole_angle_source");
   p = {};
   p.cycle_time = kNaN;
   CHECK_THROWS_WITH(StateEstimator{p}, std::invalid_argument, "cycle_time");
