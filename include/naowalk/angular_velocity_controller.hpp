@@ -123,7 +123,7 @@ class AngularVelocityController {
   struct Parameters {
     double gain = 0.5;
     double max_offset = 0.10;
-    double rate_time = 0.3;
+    double rate_time = 0.2;
     double walking_rate_time = 0.0;
     int lag_cycles = 4;
     LateralPhaseBounds::Parameters bounds;

@@ -62,12 +62,19 @@ TiltReleaseMetrics analyseTiltRelease(const LoopResult& run, double tilt, double
   TiltReleaseMetrics m;
   m.tilt_rad = tilt;
   m.fell = run.fell;
-  const std::vector<Lobe> l = lobes(run.trace);
+  // Lobes whose peak stays below the rate threshold are wiggles, not motion: dropped, and the neighbours
+  // of the same sign merged, so that a 0.05 rad/s bump right after the impact is not taken for the
+  // rebound when the real rebound (0.3 rad/s) follows it.
+  std::vector<Lobe> l;
+  for (const Lobe& lobe : lobes(run.trace)) {
+    if (lobe.peak < rate_threshold) continue;
+    if (!l.empty() && l.back().sign == lobe.sign) l.back().peak = std::max(l.back().peak, lobe.peak);
+    else l.push_back(lobe);
+  }
   if (!l.empty()) m.fall_peak = l[0].peak;
   if (l.size() > 1) m.rebound_peak = l[1].peak;
   m.first_rebound_reduction = m.fall_peak > 0.0 ? 1.0 - m.rebound_peak / m.fall_peak : 0.0;
-  for (std::size_t i = 1; i < l.size(); ++i)
-    if (l[i].peak > rate_threshold) ++m.oscillations;
+  m.oscillations = l.empty() ? 0 : static_cast<int>(l.size()) - 1;
   // Settled: the last sample that is not "still and flat" ends before the settle time.
   double last_unsettled = 0.0;
   for (const LoopRow& r : run.trace) {

@@ -5,8 +5,8 @@
 // Issue 6 acceptance: open loop falls; both controllers together survive and regain the regular pace
 // within 0.75 s (paper: 0.5 s); angular-velocity control alone is slower or falls. Measured
 // (tools/experiments/experiments.md): at 3 N·s (the smallest 0.5 N·s step where open loop falls) open and
-// timing alone fall, avc and both survive (asserted). The regular pace: avc 2.99 s after the push, both
-// never (the 45 % rule keeps adding 2–4 cycles to single steps after the push) — pinned, not met.
+// timing alone fall, avc and both survive (asserted). The regular pace: avc 2.24 s after the push, both
+// never (edge-bound and 45 % delays keep stretching single steps after the push) — pinned, not met.
 // Undisturbed, the step-timing rule is silent (asserted).
 #include "check.hpp"
 
@@ -103,7 +103,8 @@ TEST_CASE(both_controllers_survive) {
   }
   // Gap to the issue (target: recovered within 0.75 s): measured null — the 45 % rule keeps stretching
   // single steps by 2–4 cycles after the push.
-  CHECK(m.pace_recovery_time_s && m.pace_recovery_time_s > 0.75);  // measured 3.16 s: not met
+  // measured: never (−1) at 3 N·s, 2.41 s at 2.5 N·s — not met
+  CHECK(m.pace_recovery_time_s < 0.0 || m.pace_recovery_time_s > 0.75);
 }
 
 NAOWALK_TEST_MAIN()

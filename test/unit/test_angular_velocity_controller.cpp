@@ -69,7 +69,7 @@ TEST_CASE(phase_lead_standing_and_eq7_while_walking) {
   AngularVelocityInput in = input(0.02, x);
   in.sole_angle_rate = -0.5;  // returning toward flat
   AngularVelocityOutput o = avc.update(in);
-  CHECK_NEAR(o.raw_offset, -0.5 * (0.02 + 0.3 * -0.5), 1e-15);  // +0.065 m: the lead reverses the yield
+  CHECK_NEAR(o.raw_offset, -0.5 * (0.02 + 0.2 * -0.5), 1e-15);  // +0.04 m: the lead reverses the yield
   in.walking = true;
   o = avc.update(in);
   CHECK_NEAR(o.raw_offset, -0.5 * 0.02, 1e-15);
