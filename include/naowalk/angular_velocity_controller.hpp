@@ -3,6 +3,12 @@
 // Eq. 7:  y_c = −K_c θ,  θ = estimated sole angle (StateEstimator, already lag-aligned: the measured torso
 // roll minus the torso roll commanded `lag` cycles before, NOTES §2).
 //
+// Phase lead (not in the paper): while standing y_c = −K_c (θ + τ_d θ̇). On the simulated Nao the
+// proportional yield acts through the MPC after the 40 ms lag and arrives about half a rocking period
+// (≈ 0.45 s) late; the lead restores the phase paper §4.1 asks for (FZMP away from the rotation axis while
+// θ grows, toward it while θ shrinks): tilt-release rebound reduction 0.24 → 0.79
+// (tools/experiments/experiments.md). While walking the lead is off by default (walking_rate_time 0).
+//
 // Sign convention. θ is signed in the lateral plane: θ > 0 when the sole has rotated so that the robot
 // leans toward +y (left). The offset y_c [m] is added to the lateral CoM position of the state the lateral
 // MPC sees (fused_state = [y + y_c, ẏ, ÿ]). With the MPC law u = Σ G p − Kx x̂ and Kx(0) > 0, a lean to +y
@@ -46,7 +52,9 @@
 // | name       | unit  | default | meaning                                                              |
 // |------------|-------|---------|----------------------------------------------------------------------|
 // | gain       | m/rad | 0.5     | K_c of Eq. 7 (paper §5)                                              |
-// | max_offset | m     | 0.05    | |y_c| limit: one sole half-width; a 0.1 rad sole angle saturates it  |
+// | max_offset | m     | 0.10    | |y_c| limit (one sole width; 0.05 cost 0.2 of tilt-release reduction) |
+// | rate_time  | s     | 0.2     | standing: phase lead τ_d, y_c = −K_c (θ + τ_d θ̇) (0: Eq. 7 alone)    |
+// | walking_rate_time | s | 0.0  | the same while walking (the gyro carries the gait's own rocking)     |
 // | lag_cycles | –     | 4       | system lag (paper §4.1: 4 cycles of 10 ms), for `delayed_state`      |
 // | bounds     |       |         | LateralPhaseBounds::Parameters, applied to fused and commanded state |
 #pragma once
