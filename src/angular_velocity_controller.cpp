@@ -129,9 +129,9 @@ AngularVelocityOutput AngularVelocityController::update(const AngularVelocityInp
   const int old = (head_ - params_.lag_cycles + (kMaxLag + 1)) % (kMaxLag + 1);
   out.delayed_state = history_[static_cast<std::size_t>(old)];
 
-  // Eq. 7, y_c = −K_c θ, limited to max_offset, with a phase lead (rate_time, derivative of θ): the 40 ms lag and the MPC's own response put
-  // the proportional yield half a rocking period late on the simulated robot; the lead gives the FZMP
-  // shift the phase paper §4.1 describes (away from the axis while θ grows, toward it while θ shrinks).
+  // Eq. 7, y_c = −K_c θ, limited to max_offset, plus the phase lead τ_d θ̇ (header): the 40 ms lag and
+  // the MPC's own response put the proportional yield half a rocking period late on the simulated robot;
+  // the lead gives the FZMP shift the phase paper §4.1 describes.
   const double rate = finite(in.sole_angle_rate) ? in.sole_angle_rate : 0.0;
   const double lead = in.walking ? params_.walking_rate_time : params_.rate_time;
   out.raw_offset = in.enabled ? -params_.gain * (theta + lead * rate) : 0.0;

@@ -1,7 +1,8 @@
 // naowalk — AngularVelocityController (paper §4.1, Eq. 7, Fig. 4) and LateralPhaseBounds (Fig. 5).
 //
-// Eq. 7:  y_c = −K_c θ,  θ = estimated sole angle (StateEstimator, already lag-aligned: the measured torso
-// roll minus the torso roll commanded `lag` cycles before, NOTES §2).
+// Eq. 7:  y_c = −K_c θ,  θ = estimated sole angle (StateEstimator: by default the support sole's own
+// angle from the IMU and the measured legs; sole_angle_source 0 is the paper's lag-aligned form, the
+// measured torso roll minus the torso roll commanded `lag` cycles before, NOTES §2).
 //
 // Phase lead (not in the paper): while standing y_c = −K_c (θ + τ_d θ̇). On the simulated Nao the
 // proportional yield acts through the MPC after the 40 ms lag and arrives about half a rocking period
