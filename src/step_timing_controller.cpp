@@ -57,6 +57,8 @@ StepTimingController::StepTimingController(const Parameters& p) : params_(p) {
   require(finite(p.ratio_clamp) && p.ratio_clamp > 0.0 && p.ratio_clamp <= 0.1, "ratio_clamp",
           "in (0, 0.1]");
   require(finite(p.min_step) && p.min_step > 0.0, "min_step", "finite and > 0 m");
+  require(finite(p.touchdown_window) && p.touchdown_window >= 0.0 && p.touchdown_window <= 1.0,
+          "touchdown_window", "in [0, 1] s");
   k_ = std::sqrt(p.gravity / p.com_height);
 }
 
@@ -171,6 +173,8 @@ StepTimingDecision StepTimingController::update(const StepTimingInput& in) const
   d.not_recoverable = edge.orbit == OrbitCase::NoRebound;
 
   const double T = in.cycle_time;
+  d.touchdown = in.swing_foot_loaded && in.time_to_exchange <= params_.touchdown_window;
+  if (d.touchdown) return d;
   DelayReason want = DelayReason::None;
   if (in.time_to_exchange < edge.dt) {
     want = DelayReason::EdgeBound;  // paper §4.2: Δt_sch < Δt_smin → one more cycle

@@ -19,6 +19,11 @@
 //      the distance to the next pendulum origin (ŷ < 0.45 Ŝ): delay one cycle  (reason HalfwayRule)
 //   3. a requested delay that would take the total delay of this step beyond max_total_delay is refused
 //      and the step goes                                                      (reason CapReached)
+//   0. (before 1 and 2; not in the paper) no delay once the swing foot is already loaded within
+//      touchdown_window of the scheduled exchange (`touchdown`): the robot has put weight on it, the pivot
+//      is no longer the support sole the rule assumes, and holding the exchange only keeps the ZMP
+//      reference on the foot the robot is leaving. On the simulated Nao after a 3 N·s push the swing
+//      foot touched down 40 ms early and the edge bound then held the exchange for 17 more cycles.
 //
 // Domain of Eqs. 12–15 (NOTES §3 table), every case with a finite, defined result. The cases are told
 // apart by the capture point ξ = ŷ + ẏ/k of the pivot (the divergent component of the LIPM), which makes
@@ -47,6 +52,7 @@
 // |                  |       |         | gait with S = 0.10 m. Replace by TargetEnergyCalibrator's result.   |
 // | outer_edge       | m     | 0.050   | d_out, pivot → outer sole edge (nao-facts §3.1: 50.0 mm)             |
 // | halfway_fraction | –     | 0.45    | share of the distance to the next origin the CoM must have covered   |
+// | touchdown_window | s     | 0.10    | a loaded swing foot this close to the exchange stops delays (0: off) |
 // | max_total_delay  | s     | 0.50    | cap on the delays added to one step; afterwards the step goes        |
 // | ratio_clamp      | –     | 1e-6    | atanh argument is clamped to ±(1 − ratio_clamp)                       |
 // | min_step         | m     | 0.005   | smallest Ŝ accepted; below it the input is flagged invalid           |
@@ -94,6 +100,7 @@ struct StepTimingInput {
   double time_to_exchange = 0.0;   ///< Δt_sch [s], scheduled time left until the support exchange
   double delay_applied = 0.0;      ///< s, total delay already added to this step
   double cycle_time = 0.01;        ///< T [s]
+  bool swing_foot_loaded = false;  ///< the swing foot's FSRs report contact (StateEstimator hysteresis)
 };
 
 /// Output of one cycle (also the telemetry of the rule).
@@ -113,6 +120,7 @@ struct StepTimingDecision {
   bool no_rebound = false;              ///< the CoM will not rebound from the centre pivot
   bool not_recoverable = false;         ///< not even from the outer-edge pivot: timing cannot save it
   bool invalid_input = false;           ///< non-finite input, T ≤ 0 or Ŝ ≤ min_step: no decision
+  bool touchdown = false;               ///< swing foot already loaded near the exchange: no delay
 };
 
 class StepTimingController {
@@ -126,6 +134,7 @@ class StepTimingController {
     double max_total_delay = 0.50;
     double ratio_clamp = 1e-6;
     double min_step = 0.005;
+    double touchdown_window = 0.10;
   };
 
   /// "Never" as a finite number of seconds (no rebound: the exchange cannot be timed by energy).

@@ -281,6 +281,31 @@ TEST_CASE(edge_bound_delays_only_below_the_bound) {
   CHECK(c.update(rightSupport(0.045, -0.12, bound + 0.005)).reason == DelayReason::None);
 }
 
+TEST_CASE(a_loaded_swing_foot_near_the_exchange_stops_delays) {
+  StepTimingController c;
+  // Edge bound and 45 % rule would both hold the exchange (CoM at 40 % moving outward, due this cycle).
+  StepTimingInput in = rightSupport(0.040, -0.12, 0.01);
+  CHECK(c.update(in).reason != DelayReason::None);
+  in.swing_foot_loaded = true;  // the swing foot already carries weight
+  StepTimingDecision d = c.update(in);
+  CHECK(d.touchdown);
+  CHECK(d.reason == DelayReason::None);
+  CHECK_EQ(d.delay, 0.0);
+  // Loaded but earlier than touchdown_window before the exchange: a scuff, not a touchdown — the rule acts.
+  StepTimingController::Parameters p;
+  p.touchdown_window = 0.05;
+  const double bound = c.update(rightSupport(0.040, -0.12, 1.0)).dt_s_min;  // ≈ 0.097 s
+  CHECK_GT(bound, 0.08);
+  in.time_to_exchange = 0.08;
+  d = StepTimingController(p).update(in);
+  CHECK(!d.touchdown);
+  CHECK(d.reason == DelayReason::EdgeBound);
+  // touchdown_window 0 disables the rule.
+  p.touchdown_window = 0.0;
+  in.time_to_exchange = 0.01;
+  CHECK(StepTimingController(p).update(in).reason != DelayReason::None);
+}
+
 TEST_CASE(set_target_energy_and_energy_of) {
   StepTimingController c;
   c.setTargetEnergy(-0.05);
@@ -328,6 +353,12 @@ TEST_CASE(calibrator_min_minus_margin) {
   cal.reset();
   CHECK(!cal.calibrated());
   CHECK_EQ(cal.target(), -0.037);
+}
+
+TEST_CASE(parameter_validation_touchdown_window) {
+  StepTimingController::Parameters p;
+  p.touchdown_window = -0.1;
+  CHECK_THROWS_WITH(StepTimingController{p}, std::invalid_argument, "touchdown_window");
 }
 
 TEST_CASE(parameter_validation) {
