@@ -6,7 +6,8 @@
 // within 0.75 s (paper: 0.5 s); angular-velocity control alone is slower or falls. Measured
 // (tools/experiments/experiments.md): at 3 N·s (the smallest 0.5 N·s step where open loop falls) open and
 // timing alone fall, avc and both survive (asserted). The regular pace: avc 2.24 s after the push, both
-// never (edge-bound and 45 % delays keep stretching single steps after the push) — pinned, not met.
+// 2.57 s (three edge-bound delays, the first the 0.5 s cap while the robot hangs on a sole edge) —
+// pinned, not met; at 3 N·s both is not faster than avc alone.
 // Undisturbed, the step-timing rule is silent (asserted).
 #include "check.hpp"
 
@@ -101,10 +102,9 @@ TEST_CASE(both_controllers_survive) {
     CHECK_NEAR(m.delays[0].time_s, 2.61, 0.025);
     CHECK_EQ(m.delays[0].cycles, 50);  // the 0.5 s cap of one step
   }
-  // Gap to the issue (target: recovered within 0.75 s): measured null — the 45 % rule keeps stretching
-  // single steps by 2–4 cycles after the push.
-  // measured: never (−1) at 3 N·s, 2.41 s at 2.5 N·s — not met
-  CHECK(m.pace_recovery_time_s < 0.0 || m.pace_recovery_time_s > 0.75);
+  // Gap to the issue (target: within 0.75 s): measured 2.57 s — not met.
+  CHECK_GT(m.pace_recovery_time_s, 0.75);
+  CHECK_LE(m.delays.size(), std::size_t{4});  // the touchdown rule ends the limit cycle (was 22 delays)
 }
 
 NAOWALK_TEST_MAIN()
