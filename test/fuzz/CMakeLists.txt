@@ -24,6 +24,7 @@ set(NAOWALK_FUZZ_HARNESSES fuzz_lola fuzz_control_line fuzz_config)
 foreach(h ${NAOWALK_FUZZ_HARNESSES})
   add_executable(${h} ${CMAKE_CURRENT_SOURCE_DIR}/${h}.cpp)
   target_link_libraries(${h} PRIVATE naowalk::module)
+  target_include_directories(${h} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
   target_compile_options(${h} PRIVATE -fsanitize=fuzzer ${naowalk_fuzz_sanitizers})
   target_link_options(${h} PRIVATE -fsanitize=fuzzer,address,undefined)
   naowalk_warnings(${h})
@@ -33,6 +34,7 @@ add_custom_target(naowalk_fuzz DEPENDS ${NAOWALK_FUZZ_HARNESSES})
 # The seed generator (not a harness): fuzz_make_seeds <dir> rewrites the generated seeds.
 add_executable(fuzz_make_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE naowalk::module)
+target_include_directories(fuzz_make_seeds PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
 naowalk_warnings(fuzz_make_seeds)
 
 # With tests enabled, replay the committed corpus once per harness (-runs=0: every seed and regression

@@ -4,6 +4,7 @@
 // condition and aborts (no exceptions: a harness must not be able to swallow its own failure).
 #pragma once
 
+#include "lola_test_packets.hpp"
 #include "naowalk/module/lola.hpp"
 
 #include <array>
@@ -21,11 +22,9 @@
 
 namespace naowalk::fuzz {
 
-/// Bitwise equality: round trips must be exact, and -0.0 / 0.0 count as different here.
-template <class A>
-bool sameBits(const A& a, const A& b) {
-  return std::memcmp(a.data(), b.data(), sizeof(a)) == 0;
-}
+using test_support::poisoned;
+using test_support::sameBits;
+using test_support::Snapshot;
 
 /// RobotConfig entries are NUL-terminated; what follows the NUL is not part of the value.
 inline bool sameStrings(const std::array<std::array<char, 24>, 4>& a, const std::array<std::array<char, 24>, 4>& b) {
@@ -48,22 +47,6 @@ inline bool sameFields(const module::LolaActuatorPacket& a, const module::LolaAc
          sameBits(a.r_ear, b.r_ear) && sameBits(a.l_eye, b.l_eye) && sameBits(a.r_eye, b.r_eye) &&
          sameBits(a.chest, b.chest) && sameBits(a.l_foot, b.l_foot) && sameBits(a.r_foot, b.r_foot) &&
          sameBits(a.skull, b.skull) && a.sonar == b.sonar;
-}
-
-/// The raw bytes of an object, to prove that a failed decode wrote nothing at all (padding included).
-template <class T>
-struct Snapshot {
-  unsigned char bytes[sizeof(T)];
-  explicit Snapshot(const T& t) { std::memcpy(bytes, &t, sizeof(T)); }
-  bool same(const T& t) const { return std::memcmp(bytes, &t, sizeof(T)) == 0; }
-};
-
-/// An object whose every byte is 0x5a: any write by a decoder that should not write shows.
-template <class T>
-T poisoned() {
-  T t;
-  std::memset(static_cast<void*>(&t), 0x5a, sizeof(T));
-  return t;
 }
 
 }  // namespace naowalk::fuzz

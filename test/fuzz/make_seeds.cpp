@@ -1,6 +1,7 @@
 // Writes the seed corpora of the fuzz harnesses: fuzz_make_seeds <dir> → <dir>/{lola,control_line,config}/.
 // The committed test/fuzz/corpus/ is this program's output plus regression inputs (test/fuzz/README.md);
 // rerun it after a codec change that alters the byte layout.
+#include "lola_test_packets.hpp"
 #include "naowalk/module/config.hpp"
 #include "naowalk/module/lola.hpp"
 #include "naowalk/module/msgpack.hpp"
@@ -16,6 +17,7 @@
 using namespace naowalk;
 using namespace naowalk::module;
 using msgpack::Writer;
+using namespace naowalk::test_support;
 
 namespace {
 
@@ -33,65 +35,6 @@ void write(const std::string& sub, const std::string& name, const void* data, st
 }
 void write(const std::string& sub, const std::string& name, const std::string& s) {
   write(sub, name, s.data(), s.size());
-}
-
-LolaSensorPacket richSensor() {
-  LolaSensorPacket p;
-  p.accelerometer = {0.5f, -0.25f, -9.81f};
-  p.angles = {0.05f, -0.1f};
-  p.battery = {0.99f, -32552.0f, 0.016f, 3.6f};
-  for (std::size_t i = 0; i < 25; ++i) {
-    const float f = static_cast<float>(i);
-    p.current[i] = 0.01f * f + 0.001f;
-    p.position[i] = 0.1f * f - 1.2f;
-    p.stiffness[i] = f / 25.0f;
-    p.temperature[i] = 30.0f + f;
-    p.status[i] = static_cast<std::uint8_t>(i % 4);
-  }
-  for (std::size_t i = 0; i < 8; ++i) p.fsr[i] = 0.1f * static_cast<float>(i + 1) + 0.03f;
-  p.gyroscope = {0.01f, -0.02f, 0.03f};
-  for (std::size_t i = 0; i < 14; ++i) p.touch[i] = static_cast<float>(i % 2);
-  return p;
-}
-
-enum class Num { F32, F64, Int };
-const char* const kSensorKeys[13] = {"RobotConfig", "Accelerometer", "Angles", "Battery", "Current",
-                                     "FSR", "Gyroscope", "Position", "Sonar", "Stiffness",
-                                     "Temperature", "Touch", "Status"};
-
-template <std::size_t N>
-void nums(Writer& w, const std::array<float, N>& a, Num mode) {
-  w.arrayHeader(N);
-  for (float v : a) {
-    if (mode == Num::F32) w.float32(v);
-    else if (mode == Num::Int && v == static_cast<float>(static_cast<int>(v))) w.integer(static_cast<int>(v));
-    else w.float64(v);
-  }
-}
-
-void sensorValue(Writer& w, const LolaSensorPacket& p, int k, Num mode) {
-  w.string(kSensorKeys[k]);
-  switch (k) {
-    case 0: w.arrayHeader(4); for (const auto& s : p.robot_config) w.string(s.data()); break;
-    case 1: nums(w, p.accelerometer, mode); break;
-    case 2: nums(w, p.angles, mode); break;
-    case 3: nums(w, p.battery, mode); break;
-    case 4: nums(w, p.current, mode); break;
-    case 5: nums(w, p.fsr, mode); break;
-    case 6: nums(w, p.gyroscope, mode); break;
-    case 7: nums(w, p.position, mode); break;
-    case 8: nums(w, p.sonar, mode); break;
-    case 9: nums(w, p.stiffness, mode); break;
-    case 10: nums(w, p.temperature, mode); break;
-    case 11: nums(w, p.touch, mode); break;
-    default:
-      w.arrayHeader(25);
-      for (std::uint8_t v : p.status) {
-        if (mode == Num::F32) w.float32(v);
-        else if (mode == Num::F64) w.float64(v);
-        else w.integer(v);
-      }
-  }
 }
 
 std::vector<std::uint8_t> sensorMap(const LolaSensorPacket& p, const std::vector<int>& order, Num mode,

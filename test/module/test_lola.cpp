@@ -1,6 +1,7 @@
 // Tests of the LoLA packet codec and the LoLA ⇄ SI conversion.
 #include "allocation_counter.hpp"
 #include "check.hpp"
+#include "lola_test_packets.hpp"
 #include "naowalk/module/lola.hpp"
 
 #include <algorithm>
@@ -15,30 +16,9 @@
 using namespace naowalk;
 using namespace naowalk::module;
 using naowalk::module::msgpack::Writer;
+using namespace naowalk::test_support;
 
 namespace {
-
-// A packet in which every field differs from the defaults and from each other.
-LolaSensorPacket richSensor() {
-  LolaSensorPacket p;
-  p.accelerometer = {0.5f, -0.25f, -9.81f};
-  p.angles = {0.05f, -0.1f};
-  p.battery = {0.99f, -32552.0f, 0.016f, 3.6f};
-  for (std::size_t i = 0; i < 25; ++i) {
-    const float f = static_cast<float>(i);
-    p.current[i] = 0.01f * f + 0.001f;
-    p.position[i] = 0.1f * f - 1.2f;
-    p.stiffness[i] = f / 25.0f;
-    p.temperature[i] = 30.0f + f;  // integral: exercised as integers below
-    p.status[i] = static_cast<std::uint8_t>(i % 4);
-  }
-  for (std::size_t i = 0; i < 8; ++i) p.fsr[i] = 0.1f * static_cast<float>(i + 1) + 0.03f;
-  p.gyroscope = {0.01f, -0.02f, 0.03f};
-  p.sonar = {0.2f, 0.3f};
-  for (std::size_t i = 0; i < 14; ++i) p.touch[i] = static_cast<float>(i % 2);
-  std::snprintf(p.robot_config[3].data(), 24, "6.0.1");
-  return p;
-}
 
 LolaActuatorPacket richActuator() {
   LolaActuatorPacket a;
@@ -62,11 +42,6 @@ LolaActuatorPacket richActuator() {
   return a;
 }
 
-template <class A>
-bool sameBits(const A& a, const A& b) {
-  return std::memcmp(a.data(), b.data(), sizeof(a)) == 0;
-}
-
 bool samePacket(const LolaSensorPacket& a, const LolaSensorPacket& b) {
   return sameBits(a.accelerometer, b.accelerometer) && sameBits(a.angles, b.angles) &&
          sameBits(a.battery, b.battery) && sameBits(a.current, b.current) && sameBits(a.fsr, b.fsr) &&
@@ -84,71 +59,7 @@ bool samePacket(const LolaActuatorPacket& a, const LolaActuatorPacket& b) {
          a.present == b.present;
 }
 
-// Raw snapshot of an object's bytes, to prove a failed decode did not touch it at all.
-template <class T>
-struct Snapshot {
-  unsigned char bytes[sizeof(T)];
-  explicit Snapshot(const T& t) { std::memcpy(bytes, &t, sizeof(T)); }
-  bool same(const T& t) const { return std::memcmp(bytes, &t, sizeof(T)) == 0; }
-};
-
-template <class T>
-T poisoned() {
-  T t;
-  std::memset(static_cast<void*>(&t), 0x5a, sizeof(T));
-  return t;
-}
-
-// ---- a hand-rolled sensor map builder, for orders and encodings LoLA itself never sends ----
-enum class Num { F32, F64, Int };  // Int: integer form where the value is integral, else float64
-const char* const kKeys[13] = {"RobotConfig", "Accelerometer", "Angles",   "Battery", "Current",
-                               "FSR",         "Gyroscope",     "Position", "Sonar",   "Stiffness",
-                               "Temperature", "Touch",         "Status"};
-
-template <std::size_t N>
-void nums(Writer& w, const std::array<float, N>& a, Num mode) {
-  w.arrayHeader(N);
-  for (float v : a) {
-    if (mode == Num::F32) {
-      w.float32(v);
-    } else if (mode == Num::Int && v == std::floor(v) && std::fabs(v) < 1e9f) {
-      w.integer(static_cast<std::int64_t>(v));
-    } else {
-      w.float64(static_cast<double>(v));
-    }
-  }
-}
-
-void sensorValue(Writer& w, const LolaSensorPacket& p, int k, Num mode) {
-  w.string(kKeys[k]);
-  switch (k) {
-    case 0:
-      w.arrayHeader(4);
-      for (const auto& s : p.robot_config) w.string(s.data());
-      break;
-    case 1: nums(w, p.accelerometer, mode); break;
-    case 2: nums(w, p.angles, mode); break;
-    case 3: nums(w, p.battery, mode); break;
-    case 4: nums(w, p.current, mode); break;
-    case 5: nums(w, p.fsr, mode); break;
-    case 6: nums(w, p.gyroscope, mode); break;
-    case 7: nums(w, p.position, mode); break;
-    case 8: nums(w, p.sonar, mode); break;
-    case 9: nums(w, p.stiffness, mode); break;
-    case 10: nums(w, p.temperature, mode); break;
-    case 11: nums(w, p.touch, mode); break;
-    default:
-      w.arrayHeader(25);
-      for (std::uint8_t v : p.status) {
-        if (mode == Num::F32) w.float32(v);  // naolola parses Status as float: accept integral floats
-        else if (mode == Num::F64) w.float64(v);
-        else w.integer(v);
-      }
-      break;
-  }
-}
-
-// Encode the keys `order` (indices into kKeys) with `mode`; `extra` writes additional entries
+// Encode the keys `order` (indices into kSensorKeys) with `mode`; `extra` writes additional entries
 // before the first key and counts how many it wrote.
 template <class Extra>
 std::vector<std::uint8_t> buildSensor(const LolaSensorPacket& p, const std::vector<int>& order, Num mode,
