@@ -24,14 +24,18 @@ struct Lobe {
   double peak = 0.0;
 };
 
-std::vector<Lobe> lobes(const std::vector<LoopRow>& trace) {
+// Runs of one sign of the roll rate. A sample counts only above kLobeDeadband and at least `min_peak`:
+// a lobe that never reaches min_peak is a wiggle, not motion, and the lobes of one sign on either side of
+// it are one (a 0.05 rad/s bump right after the impact is not the rebound when 0.3 rad/s follows it).
+std::vector<Lobe> lobes(const std::vector<LoopRow>& trace, double min_peak) {
   std::vector<Lobe> out;
   for (const LoopRow& r : trace) {
     const double w = r.roll_rate;
-    const int s = w > kLobeDeadband ? 1 : (w < -kLobeDeadband ? -1 : 0);
-    if (s == 0) continue;
+    const double a = std::fabs(w);
+    if (!(a > kLobeDeadband && a >= min_peak)) continue;
+    const int s = w > 0.0 ? 1 : -1;
     if (out.empty() || out.back().sign != s) out.push_back({s, r.time, 0.0});
-    out.back().peak = std::max(out.back().peak, std::fabs(w));
+    out.back().peak = std::max(out.back().peak, a);
   }
   return out;
 }
@@ -62,15 +66,7 @@ TiltReleaseMetrics analyseTiltRelease(const LoopResult& run, double tilt, double
   TiltReleaseMetrics m;
   m.tilt_rad = tilt;
   m.fell = run.fell;
-  // Lobes whose peak stays below the rate threshold are wiggles, not motion: dropped, and the neighbours
-  // of the same sign merged, so that a 0.05 rad/s bump right after the impact is not taken for the
-  // rebound when the real rebound (0.3 rad/s) follows it.
-  std::vector<Lobe> l;
-  for (const Lobe& lobe : lobes(run.trace)) {
-    if (lobe.peak < rate_threshold) continue;
-    if (!l.empty() && l.back().sign == lobe.sign) l.back().peak = std::max(l.back().peak, lobe.peak);
-    else l.push_back(lobe);
-  }
+  const std::vector<Lobe> l = lobes(run.trace, rate_threshold);
   if (!l.empty()) m.fall_peak = l[0].peak;
   if (l.size() > 1) m.rebound_peak = l[1].peak;
   m.first_rebound_reduction = m.fall_peak > 0.0 ? 1.0 - m.rebound_peak / m.fall_peak : 0.0;

@@ -6,7 +6,8 @@
 // between the feet), released at rest on the right sole's outer edge, tilted by `tilt` rad.
 //   * first_rebound_reduction = 1 − P₂/P₁, P₁ = peak |roll rate| of the fall back toward flat (the first
 //     lobe of the ground-truth torso roll rate), P₂ = peak |roll rate| of the first rebound (the next lobe,
-//     opposite sign). A lobe is a run of samples of one sign with |ω| > kLobeDeadband.
+//     opposite sign). A lobe is a run of samples of one sign with |ω| > kLobeDeadband and ≥ rate_threshold
+//     (a bump that never reaches rate_threshold is not motion; see lobes() in experiments.cpp).
 //   * settle_time_s: the first time from which on, until the end of the run, |roll rate| < rate_threshold
 //     and both soles lie flat (|sole roll| < flat_threshold and foot force > kFlatForce for both feet);
 //     −1 (JSON null) if never, or if the robot fell.
