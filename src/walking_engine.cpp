@@ -232,7 +232,7 @@ double WalkingEngine::modelTargetEnergy() const {
   return cal.calibrated() ? cal.target() : params_.timing.target_energy;
 }
 
-Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, double t) noexcept {
+Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, double t, bool walking) noexcept {
   // Which foot the sole angle and the measured CoM refer to: the support foot. While standing, the foot
   // that carries clearly more of the measured weight (> 60 % of the FSR total): that is the foot the robot
   // pivots on when it tips (paper §4.1, the tilt-and-release experiment). Only when the load is shared
@@ -263,7 +263,7 @@ Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, do
   in.support_pose = side == Side::Left ? current.left : current.right;
   in.support = side;
   in.double_support = ZmpReference::phase(current, t) == Support::Double;
-  in.standing = current.support == Support::Double && !isWalking();
+  in.standing = current.support == Support::Double && !walking;
   telemetry_.estimate = estimator_.update(sensors, in);
   return side;
 }
@@ -361,7 +361,8 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
 
   // 2. State estimation from the measured joints and the IMU/FSRs (always: it is telemetry too).
   const Step& now = planner_.plan()[planner_.plan().indexAt(t)];
-  const Side side = estimate(sensors, now, t);
+  const bool walking = isWalking();  // the estimator's bias gate and the AVC's lead both depend on it
+  const Side side = estimate(sensors, now, t, walking);
 
   // 3. Step-timing control (paper §4.2): may move this step's exchange, and with it every later step,
   //    one cycle later — before the ZMP preview is sampled, so the preview shifts too.
@@ -371,13 +372,14 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   zmp_.fill(planner_.plan(), t, T, N, ref_x_.data(), ref_y_.data());
 
   // 5. Preview MPC, one per axis (paper Eq. 2 in gain-row form, NOTES §1). The lateral MPC sees its
-  //    commanded state shifted by the angular-velocity controller's y_c = −K_c·θ (Eq. 7, Fig. 4); the
-  //    offset enters the feedback only, and the commanded state is bounded in phase space (Fig. 5).
+  //    commanded state shifted by the angular-velocity controller's y_c = −K_c·θ (Eq. 7, Fig. 4; plus the
+  //    phase lead while standing); the offset enters the feedback only, and the commanded state is
+  //    bounded in phase space (Fig. 5).
   const bool avc_on = usesAvc(balance_);
   const double support_y = side == Side::Left ? now.left.y : now.right.y;
   const EstimatedState& est = telemetry_.estimate;
   telemetry_.avc = avc_.update({est.sole_angle, est.sole_angle_rate, state_y_, support_y, side, avc_on,
-                                isWalking()});
+                                walking});
   const Eigen::Vector3d seen_y = avc_on ? telemetry_.avc.fused_state : state_y_;
   const double ux = mpc_x_.jerk(state_x_, ref_x_.data());
   const double uy = mpc_y_.jerk(seen_y, ref_y_.data());

@@ -156,7 +156,7 @@ class WalkingEngine {
   /// Place the torso so that the whole-body CoM lands on `com` (odometry) and solve the legs into `q`.
   /// Step 2 of the cycle: the state estimator fed with the forward kinematics of the measured joints.
   /// Returns the foot the estimate refers to (the support foot; standing: the one nearer the CoM).
-  Side estimate(const SensorFrame& sensors, const Step& current, double t) noexcept;
+  Side estimate(const SensorFrame& sensors, const Step& current, double t, bool walking) noexcept;
   /// Step 3: the step-timing rule for the current step; may stretch it (planner_.stretchCurrentStep).
   void timeExchange(const Step& current, double t) noexcept;
   /// E_t of the ideal cart-table gait walking on the spot (the fallback before online calibration).
