@@ -152,16 +152,18 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
   updateContact(s);
   updateOrientation(s, in, dt);
 
-  // ---- sole angle: θ = −(measured roll − delayed commanded roll), lateral sign (NOTES §2) ----
+  // ---- sole angle, lateral sign: the support sole's own roll, or (source 0, NOTES §2) θ = −(measured
+  //      roll − delayed commanded roll) ----
   const double roll_cmd_delayed = roll_cmd_[delayed];
   const double roll_rate = st.imu_stuck || st.gyro_invalid ? 0.0 : st.angular_velocity.x();
   st.commanded_torso_roll_delayed = roll_cmd_delayed;
+  // Torso orientation without yaw (R = Ry(pitch)·Rx(roll)): the sole angle and the measured CoM use it.
+  const Eigen::Matrix3d tilt =
+      (Eigen::AngleAxisd(st.pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(st.roll, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   if (params_.sole_angle_source == 1) {
     // The support sole's z axis in the (yaw-free) world frame; roll > 0 tilts it toward −y.
-    const Eigen::Matrix3d R = (Eigen::AngleAxisd(st.pitch, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(st.roll, Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
-    const Eigen::Vector3d z = R * in.support_sole_torso.linear().col(2);
+    const Eigen::Vector3d z = tilt * in.support_sole_torso.linear().col(2);
     st.sole_angle_raw = -std::atan2(-z.y(), z.z());
   } else {
     st.sole_angle_raw = -(st.roll - roll_cmd_delayed);
@@ -185,7 +187,7 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
   st.sole_angle = st.sole_angle_raw - st.sole_zero[sideIndex(in.support)];
   st.sole_angle_outward = sign(in.support) * st.sole_angle;
 
-  updateCom(in, dt);
+  updateCom(in, tilt, dt);
 
   // ---- commanded CoM delayed by the lag, for comparison with the measurement ----
   st.commanded_com_delayed = com_cmd_[delayed];
@@ -305,13 +307,10 @@ void StateEstimator::updateOrientation(const SensorFrame& s, const EstimatorInpu
   }
 }
 
-void StateEstimator::updateCom(const EstimatorInput& in, double dt) noexcept {
+void StateEstimator::updateCom(const EstimatorInput& in, const Eigen::Matrix3d& tilt, double dt) noexcept {
   EstimatedState& st = state_;
-  // Rotate the torso-frame vector sole → CoM into the gravity-aligned frame, then about z into the heading
-  // of the support sole: the "support ground" frame.
-  const Eigen::Matrix3d tilt =
-      (Eigen::AngleAxisd(st.pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(st.roll, Eigen::Vector3d::UnitX()))
-          .toRotationMatrix();
+  // Rotate the torso-frame vector sole → CoM into the gravity-aligned frame (`tilt`), then about z into the
+  // heading of the support sole: the "support ground" frame.
   const Eigen::Vector3d r = tilt * (in.com_torso - in.support_sole_torso.translation());
   const Eigen::Vector3d heading = tilt * in.support_sole_torso.linear().col(0);
   const double psi = (std::fabs(heading.x()) + std::fabs(heading.y()) > 1e-9) ? std::atan2(heading.y(), heading.x()) : 0.0;

@@ -199,7 +199,7 @@ class StateEstimator {
  private:
   void updateOrientation(const SensorFrame& s, const EstimatorInput& in, double dt) noexcept;
   void updateContact(const SensorFrame& s) noexcept;
-  void updateCom(const EstimatorInput& in, double dt) noexcept;
+  void updateCom(const EstimatorInput& in, const Eigen::Matrix3d& tilt, double dt) noexcept;
 
   Parameters params_;
   EstimatedState state_;
