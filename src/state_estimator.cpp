@@ -21,8 +21,6 @@ bool inRange(const Eigen::Vector3d& v, double max_abs) {
 // First-order low-pass weight for a step dt and time constant tau (tau = 0: pass-through).
 double lowPassWeight(double dt, double tau) { return tau > 0.0 ? dt / (tau + dt) : 1.0; }
 
-std::size_t sideIndex(Side s) { return s == Side::Left ? 0 : 1; }
-
 int ringIndex(int head, int back, int size) { return ((head - back) % size + size) % size; }
 
 }  // namespace
@@ -184,7 +182,7 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
       st.sole_zero_reset = true;
     }
   }
-  st.sole_angle = st.sole_angle_raw - st.sole_zero[sideIndex(in.support)];
+  st.sole_angle = st.sole_angle_raw - st.sole_zero[index(in.support)];
   st.sole_angle_outward = sign(in.support) * st.sole_angle;
 
   updateCom(in, tilt, dt);

@@ -290,7 +290,7 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   in.time_to_exchange = current.t_end - t;
   in.delay_applied = current.stretch;
   in.cycle_time = params_.cycle_time;
-  in.swing_foot_loaded = e.contact[other(in.support) == Side::Left ? 0 : 1];
+  in.swing_foot_loaded = e.contact[index(other(in.support))];
   StepTimingDecision d = timing_.update(in);
 
   // Online calibration of E_t on the first nominal exchanges; the rule stays silent until it is done.

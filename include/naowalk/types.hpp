@@ -68,6 +68,8 @@ bool clampToLimits(JointArray& q);
 /// A foot or robot side. Left is +y in every frame we use.
 enum class Side : std::uint8_t { Left = 0, Right = 1 };
 constexpr Side other(Side s) { return s == Side::Left ? Side::Right : Side::Left; }
+/// Index of per-foot arrays (left 0, right 1).
+constexpr std::size_t index(Side s) { return static_cast<std::size_t>(s); }
 /// +1 for the left side, −1 for the right side: the direction of "outward" along y.
 constexpr double sign(Side s) { return s == Side::Left ? 1.0 : -1.0; }
 
