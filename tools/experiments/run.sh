@@ -2,8 +2,9 @@
 # Regenerate every number and figure of tools/experiments/experiments.md (issue 6) in one command:
 #   tools/experiments/run.sh [build-dir]        (default: build)
 # Builds naowalk-sim, runs tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations)
-# and the push envelope (push-sweep, parallel on all cores, a few minutes on 2 cores), then copies the
-# metrics and the figures next to the document (tools/experiments/results/, tools/experiments/figures/).
+# and the push envelope (push-sweep, parallel on all cores), copies the metrics and the figures next to the
+# document (tools/experiments/results/, tools/experiments/figures/), then runs the model-sensitivity sweep
+# (model-sensitivity.sh). About 2.5 min on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-${NAOWALK_BUILD_DIR:-build}}
@@ -24,4 +25,5 @@ cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
 for f in tilt-release/roll_rate push-walk-on-spot/com_lateral push-walk-on-spot/step_timing push-sweep/envelope; do
   if [ -f "$out/$f.png" ]; then cp "$out/$f.png" "$fig/$(echo "$f" | tr / _).png"; fi
 done
+tools/experiments/model-sensitivity.sh "$build" >/dev/null
 echo "results in $res, figures in $fig (numbers quoted in tools/experiments/experiments.md)"
