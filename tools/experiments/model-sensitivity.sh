@@ -89,7 +89,7 @@ variants=(
 out=tools/experiments/results/model-sensitivity.md
 mkdir -p "$(dirname "$out")"
 rows=$(printf '%s\n' "${variants[@]}" |
-  NAOWALK_SENSITIVITY_ROW= xargs -d '\n' -P "$(nproc)" -I{} env NAOWALK_SENSITIVITY_ROW={} "$0" "$build")
+  xargs -d "\n" -P "$(nproc)" -I{} env NAOWALK_SENSITIVITY_ROW={} bash "$0" "$build")
 {
   echo "# Model sensitivity (tools/experiments/model-sensitivity.sh)"
   echo
