@@ -4,7 +4,7 @@
 # Builds naowalk-sim, runs tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations)
 # and the push envelope (push-sweep, parallel on all cores), copies the metrics and the figures next to the
 # document (tools/experiments/results/, tools/experiments/figures/), then runs the model-sensitivity sweep
-# (model-sensitivity.sh). About 2.5 min on 2 cores.
+# (model-sensitivity.sh). About 4 min on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-${NAOWALK_BUILD_DIR:-build}}
