@@ -325,7 +325,8 @@ std::string toJson(const TiltReleaseMetrics& m) {
     << ", \"tilt_rad\": " << num(m.tilt_rad) << ", \"first_rebound_reduction\": " << num(m.first_rebound_reduction)
     << ", \"fall_peak_rad_s\": " << num(m.fall_peak) << ", \"rebound_peak_rad_s\": " << num(m.rebound_peak)
     << ", \"settle_time_s\": " << (m.settle_time_s < 0.0 ? std::string("null") : num(m.settle_time_s))
-    << ", \"oscillations\": " << m.oscillations << "}";
+    << ", \"oscillations\": " << m.oscillations << ", \"largest_recoverable_tilt_rad\": "
+    << (m.largest_recoverable_tilt_rad < 0.0 ? std::string("null") : num(m.largest_recoverable_tilt_rad)) << "}";
   return s.str();
 }
 
@@ -474,6 +475,7 @@ int runExperimentCli(const std::string& name, const ExperimentCliOptions& o) {
       LoopResult r;
       ms.push_back(tiltRelease(loop, m, t, &r));
       writeTrace(csvPath(out, m), r);
+      if (o.tilt_search) ms.back().largest_recoverable_tilt_rad = largestRecoverableTilt(loop, m, t);
       std::printf("tilt-release %-6s %s\n", balanceModeName(m), toJson(ms.back()).c_str());
     }
     const TiltReleaseMetrics& top = ms.back();  // avc when both ran

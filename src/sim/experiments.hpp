@@ -73,6 +73,9 @@ struct TiltReleaseMetrics {
   double first_rebound_reduction = 0.0;  ///< 1 − P₂/P₁ (fraction; < 0 if the rebound is faster)
   double settle_time_s = -1.0;           ///< −1: never settled (JSON null)
   int oscillations = 0;
+  /// Largest tilt [rad] this configuration is released from without a fall (largestRecoverableTilt);
+  /// −1: not searched (JSON null). Filled by the CLI, not by tiltRelease.
+  double largest_recoverable_tilt_rad = -1.0;
 };
 
 /// Metrics of a tilt-release trace (pure function of the trace; exposed for tests).
@@ -203,6 +206,7 @@ struct ExperimentCliOptions {
   double seconds = 0.0;
   int threads = 0;
   bool figures = true;
+  bool tilt_search = true;  ///< tilt-release: also bisect the largest recoverable tilt per configuration
   SimParameters sim;
   WalkingEngine::Parameters engine;
 };

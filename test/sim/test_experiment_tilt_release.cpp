@@ -47,6 +47,11 @@ TEST_CASE(metrics_of_a_synthetic_trace) {
   CHECK_NEAR(m.settle_time_s, 0.99, 1e-9);  // last unsettled sample (sole still tilted)
   r.fell = true;
   CHECK_EQ(analyseTiltRelease(r, 0.1, 0.1, 0.01).settle_time_s, -1.0);
+  // The recoverable tilt is not a property of one trace: null until a search fills it in.
+  CHECK(toJson(m).find("\"largest_recoverable_tilt_rad\": null") != std::string::npos);
+  TiltReleaseMetrics searched = m;
+  searched.largest_recoverable_tilt_rad = 0.25;
+  CHECK(toJson(searched).find("\"largest_recoverable_tilt_rad\": 0.25}") != std::string::npos);
 }
 
 TEST_CASE(tilt_release_open_loop) {
@@ -100,6 +105,26 @@ TEST_CASE(the_phase_lead_is_what_damps_the_rebound) {
   CHECK(!eq7.fell);
   CHECK_LT(eq7.first_rebound_reduction, 0.4);
   CHECK_GE(eq7.oscillations, 3);
+}
+
+TEST_CASE(largest_recoverable_tilt) {
+  // Bisection on the tilt (coarse here; the CLI reports it to 5 mrad: open 0.352, avc 0.281 rad). The
+  // AVC's yield moves the commanded CoM toward the tipping edge; released from beyond ≈ 0.28 rad that
+  // carries the robot over the edge, where open loop (commanded CoM held mid-way) still falls back.
+  // Pinned as measured, a finding rather than a target.
+  const TiltReleaseOptions o;
+  const double open = largestRecoverableTilt(loop(), BalanceMode::Open, o, 0.02);
+  const double avc = largestRecoverableTilt(loop(), BalanceMode::AngularVelocity, o, 0.02);
+  std::printf("largest recoverable tilt: open %.4f, avc %.4f rad\n", open, avc);
+  CHECK_GE(open, 0.32);
+  CHECK_LE(open, 0.36);
+  CHECK_GE(avc, 0.26);
+  CHECK_LE(avc, 0.30);
+  // Both fall from beyond the static balance angle (CoM over the edge: atan(0.10 / 0.254) = 0.375 rad).
+  TiltReleaseOptions beyond;
+  beyond.tilt = 0.4;
+  CHECK(tiltRelease(loop(), BalanceMode::Open, beyond).fell);
+  CHECK(tiltRelease(loop(), BalanceMode::AngularVelocity, beyond).fell);
 }
 
 NAOWALK_TEST_MAIN()

@@ -35,7 +35,7 @@ row() {
   done
   # tilt-release: "tilt-release <config> {json}"
   local tilt
-  tilt=$("$sim" --sim-parameters "$params" --scenario tilt-release --no-figures --out "$tmp"/t 2>/dev/null |
+  tilt=$("$sim" --sim-parameters "$params" --scenario tilt-release --no-tilt-search --no-figures --out "$tmp"/t 2>/dev/null |
     sed -nE 's/^tilt-release +([a-z]+) .*"first_rebound_reduction": ([0-9.e-]+).*"settle_time_s": ([0-9.a-z]+), "oscillations": ([0-9]+).*/\1 \2 \3 \4/p')
   local open_t avc_t
   open_t=$(echo "$tilt" | awk '$1 == "open" {printf "%.2f / %s s / %s", $2, $3, $4}')

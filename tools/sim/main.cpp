@@ -8,8 +8,10 @@
 //               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
 //   naowalk-sim --list                    the built-in scenarios
 //   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep [--balance B] [--threads N]
+//               [--no-tilt-search]
 //               the issue-6 experiments, in process on the closed loop (every configuration unless
-//               --balance); push-sweep writes envelope.json, envelope.md and envelope.png
+//               --balance); tilt-release also bisects the largest recoverable tilt (unless
+//               --no-tilt-search); push-sweep writes envelope.json, envelope.md and envelope.png
 //   naowalk-sim --scenario soak [--seconds 3600] [--seed N]   the soak (tools/soak.sh): no trace, a cycle log,
 //               random control traffic; prints a SOAK summary and exits 3 if any soak criterion fails
 //
@@ -111,6 +113,7 @@ int main(int argc, char** argv) {
       ("realtime", "pace the device by the wall clock (default: lock-step, deterministic)")
       ("no-figures", "do not run gnuplot")
       ("threads", po::value<int>(), "push-sweep: worker threads (default: all cores)")
+      ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
       ("verbose", "print the in-process module's messages");
   po::variables_map vm;
   try {
@@ -154,6 +157,7 @@ int main(int argc, char** argv) {
       if (vm.count("seconds")) x.seconds = vm["seconds"].as<double>();
       if (vm.count("threads")) x.threads = vm["threads"].as<int>();
       x.figures = !vm.count("no-figures");
+      x.tilt_search = !vm.count("no-tilt-search");
       return runExperimentCli(name, x);
     }
     Scenario sc = fs::exists(name) && !fs::is_directory(name) ? loadScenarioFile(name) : builtinScenario(name);
