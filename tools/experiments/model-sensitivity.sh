@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # How much do the issue-6 results depend on the simulated robot's servo, contact and delay model?
-#   tools/experiments/model-sensitivity.sh [build-dir]      (default: build; ≈ 3 min on 2 cores)
+#   tools/experiments/model-sensitivity.sh [build-dir]      (default: build; ≈ 2.5 min on 2 cores)
 # For each model variant (a few keys of src/sim/sim_parameters.ini changed, everything else default) it
 # runs tilt-release (open, avc) and push-walk-on-spot from 2.0 to 4.0 N·s, and writes
 # tools/experiments/results/model-sensitivity.md: open loop's and the AVC's rebound reduction / settle
@@ -57,7 +57,8 @@ row() {
   j_avc=$(first_fall avc)
   j_both=$(first_fall both)
   if [ "$j_open" != "> 4.0" ]; then
-    at_fall=$(pushes "$j_open" | awk '
+    # Only avc and both at open loop's falling impulse (the plain scenario would run all four).
+    at_fall=$({ pushes "$j_open" --balance avc; pushes "$j_open" --balance both; } | awk '
       function pace(fell, p) { return fell == 1 ? "F" : (p == "null" ? "never" : p " s") }
       $1 == "avc" {a = pace($2, $3)} $1 == "both" {b = pace($2, $3)} END {print a " | " b}')
   fi
