@@ -166,8 +166,9 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
   } else {
     st.sole_angle_raw = -(st.roll - roll_cmd_delayed);
   }
-  // The rate from the gyro for both sources: differentiating the encoders would amplify their 1.5 mrad
-  // quantisation to 0.15 rad/s at 100 Hz.
+  // The rate for both sources: the gyro less the rate of the delayed commanded torso roll (what the legs
+  // were told to do), not the differentiated encoders, which would amplify their 1.5 mrad quantisation to
+  // 0.15 rad/s at 100 Hz.
   st.sole_angle_rate = -(roll_rate - (roll_cmd_delayed - last_roll_cmd_delayed_) / dt);
   last_roll_cmd_delayed_ = roll_cmd_delayed;
   for (int f = 0; f < 2; ++f) {
