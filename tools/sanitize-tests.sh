@@ -27,15 +27,9 @@ export LDFLAGS="${LDFLAGS:-} -fsanitize=address,undefined"
 rm -rf "$build/test/consumer-build"
 start=$(date +%s)
 status=0
-if (($# == 0)); then
-  # The golden-log replay compares every answer bit for bit, and the module legitimately answers with the
-  # watchdog hold when a cycle misses answer_deadline (6 ms). Under ASan a cycle is ~15x slower, so CPU
-  # contention from the parallel sim tests can push one over the deadline: run the replay tests alone.
-  ctest --test-dir "$build" --output-on-failure -j"$jobs" -LE replay || status=1
-  ctest --test-dir "$build" --output-on-failure -j1 -L replay || status=1
-else
-  ctest --test-dir "$build" --output-on-failure -j"$jobs" "$@" || status=1
-fi
+# One ctest run like the Release suite's: no test depends on the machine's speed (the golden-log replay runs its
+# module with the watchdog deadline at its maximum, module::replayConfig), so none needs running alone.
+ctest --test-dir "$build" --output-on-failure -j"$jobs" "$@" || status=1
 if ((status)); then
   echo "sanitize-tests: FAILED ($(( $(date +%s) - start )) s of tests)" >&2
   exit 1

@@ -250,6 +250,16 @@ std::string controlLineFor(const ModuleCommand& c) {
   return "";
 }
 
+ModuleConfig replayConfig(const std::string& log_path) {
+  std::ifstream file(log_path, std::ios::binary);
+  if (!file) throw std::runtime_error("cannot open log " + log_path);
+  CycleLogReader reader(file);
+  ModuleConfig c;
+  applyConfigText(reader.header().metadata, c, log_path);
+  c.module.answer_deadline = LocomotionModule::Parameters::kMaxAnswerDeadline;
+  return c;
+}
+
 ReplayResult replayLog(const std::string& log_path, DeviceServer& server, const ReplayOptions& o) {
   std::ifstream file(log_path, std::ios::binary);
   if (!file) throw std::runtime_error("cannot open log " + log_path);

@@ -91,7 +91,8 @@ void validate(const LocomotionModule::Parameters& p) {
   need(finite(p.rest_time) && p.rest_time >= 0.0 && p.rest_time <= 10.0, "rest_time must be in [0, 10] s");
   need(finite(p.rest_stiffness) && p.rest_stiffness >= 0.0 && p.rest_stiffness <= 1.0,
        "rest_stiffness must be in [0, 1]");
-  need(finite(p.answer_deadline) && p.answer_deadline >= 0.0005 && p.answer_deadline <= 1.0,
+  need(finite(p.answer_deadline) && p.answer_deadline >= 0.0005 &&
+           p.answer_deadline <= LocomotionModule::Parameters::kMaxAnswerDeadline,
        "answer_deadline must be in [0.0005, 1] s");
   need(finite(p.watchdog_poll) && p.watchdog_poll >= 0.0001 && p.watchdog_poll <= 0.01,
        "watchdog_poll must be in [0.0001, 0.01] s");

@@ -24,38 +24,58 @@ namespace {
 // CTest runs these with the test/ source directory as the working directory.
 const char* kLogs[] = {"data/golden-walk.nwlog", "data/golden-push.nwlog"};
 
-ModuleConfig configOf(const std::string& log) {
-  std::ifstream f(log, std::ios::binary);
-  CycleLogReader reader(f);
-  ModuleConfig c;
-  applyConfigText(reader.header().metadata, c, log);
-  return c;
-}
+/// The replayed module: the log's configuration, the watchdog deadline at its maximum (replayConfig says why).
+ModuleConfig configOf(const std::string& log) { return replayConfig(log); }
 
-/// Replay `log` against an in-process module built from `cfg`, API calls through the control language.
-ReplayResult replay(const std::string& log, const ModuleConfig& cfg, bool through_socket = false) {
-  const std::string dev = "/tmp/naowalk-test-replay-" + std::to_string(::getpid()) + ".sock";
-  const std::string ctl = "/tmp/naowalk-test-replay-ctl-" + std::to_string(::getpid()) + ".sock";
+/// How the logged API calls reach the replayed module.
+enum class Calls {
+  Direct,          ///< executeControlLine on the test's thread
+  ControlSocket,   ///< through the module's control endpoint (a UNIX socket)
+  Swallowed,       ///< none: acknowledged but not executed
+  BalanceSwallowed ///< all but `config balance`
+};
+
+struct Replayed {
+  ReplayResult result;
+  ModuleStatus status;  ///< the module's status after the replay (missed_deadlines: watchdog holds)
+};
+
+/// Replay `log` against an in-process module built from `cfg`.
+Replayed replay(const std::string& log, const ModuleConfig& cfg, Calls calls = Calls::Direct) {
+  const std::string tag = std::to_string(::getpid());
+  const std::string dev = "/tmp/naowalk-test-replay-" + tag + ".sock";
+  const std::string ctl = "/tmp/naowalk-test-replay-ctl-" + tag + ".sock";
   DeviceServer server(dev);
   LocomotionModule m(cfg.module, cfg.engine);
   m.setMessageSink([](const std::string&) {});
   std::unique_ptr<ControlEndpoint> endpoint;
   ControlClient client;
   ReplayOptions o;
-  if (through_socket) {
-    endpoint = ControlEndpoint::listenUnix(m, ctl);
-    endpoint->start();
-    client.connectUnix(ctl);
-    o.control = [&](const std::string& line) {
-      std::string reply;
-      return client.request(line, reply) && reply == "ok";
-    };
-  } else {
-    o.control = [&](const std::string& line) { return executeControlLine(m, line) == "ok"; };
+  o.answer_timeout = 30.0;  // a bound for a hung module only: an answer is due in microseconds to milliseconds
+  switch (calls) {
+    case Calls::Direct:
+      o.control = [&](const std::string& line) { return executeControlLine(m, line) == "ok"; };
+      break;
+    case Calls::ControlSocket:
+      endpoint = ControlEndpoint::listenUnix(m, ctl);
+      endpoint->start();
+      client.connectUnix(ctl);
+      o.control = [&](const std::string& line) {
+        std::string reply;
+        return client.request(line, reply) && reply == "ok";
+      };
+      break;
+    case Calls::Swallowed: o.control = [](const std::string&) { return true; }; break;
+    case Calls::BalanceSwallowed:
+      o.control = [&](const std::string& line) {
+        return line.rfind("config balance", 0) == 0 ? true : executeControlLine(m, line) == "ok";
+      };
+      break;
   }
   m.start(dev);
-  ReplayResult r = replayLog(log, server, o);
+  Replayed r{replayLog(log, server, o), {}};
   m.stop();
+  r.status = m.status();
   return r;
 }
 
@@ -78,7 +98,9 @@ TEST_CASE(golden_logs_replay_exactly) {
     const ModuleConfig cfg = configOf(log);
     const std::uint64_t n = recordsIn(log);
     CHECK_GE(n, 250u);
-    const ReplayResult r = replay(log, cfg);
+    const Replayed replayed = replay(log, cfg);
+    const ReplayResult& r = replayed.result;
+    CHECK_EQ(replayed.status.missed_deadlines, 0u);  // no watchdog hold stood in for an engine answer
     CHECK(r.passed());
     CHECK_EQ(r.error, std::string());
     CHECK_EQ(r.records, n);
@@ -92,7 +114,7 @@ TEST_CASE(golden_logs_replay_exactly) {
 }
 
 TEST_CASE(golden_log_replays_through_the_control_socket) {
-  const ReplayResult r = replay(kLogs[0], configOf(kLogs[0]), true);
+  const ReplayResult r = replay(kLogs[0], configOf(kLogs[0]), Calls::ControlSocket).result;
   CHECK(r.passed());
   CHECK_EQ(r.events, 3u);
 }
@@ -101,7 +123,7 @@ TEST_CASE(perturbed_engine_parameter_fails_the_replay) {
   for (const char* log : kLogs) {
     ModuleConfig cfg = configOf(log);
     cfg.engine.com_height += 0.005;  // 5 mm: a different standing pose and a different cart-table model
-    const ReplayResult r = replay(log, cfg);
+    const ReplayResult r = replay(log, cfg).result;
     CHECK(!r.passed());
     CHECK_GT(r.mismatched, 100u);
     CHECK_GT(maxOf(r.max_position_deviation), 1e-3);
@@ -111,16 +133,7 @@ TEST_CASE(perturbed_engine_parameter_fails_the_replay) {
 
 TEST_CASE(missing_api_calls_fail_the_replay) {
   // Without re-issuing the logged calls the module never walks: the check must notice.
-  const ModuleConfig cfg = configOf(kLogs[0]);
-  const std::string dev = "/tmp/naowalk-test-replay-noapi-" + std::to_string(::getpid()) + ".sock";
-  DeviceServer server(dev);
-  LocomotionModule m(cfg.module, cfg.engine);
-  m.setMessageSink([](const std::string&) {});
-  m.start(dev);
-  ReplayOptions o;
-  o.control = [](const std::string&) { return true; };  // swallowed
-  const ReplayResult r = replayLog(kLogs[0], server, o);
-  m.stop();
+  const ReplayResult r = replay(kLogs[0], configOf(kLogs[0]), Calls::Swallowed).result;
   CHECK(!r.passed());
   CHECK_GT(r.mismatched, 50u);
 }
@@ -128,18 +141,7 @@ TEST_CASE(missing_api_calls_fail_the_replay) {
 TEST_CASE(push_log_exercises_the_balance_controllers) {
   // The push log switches to `both` at cycle 0 and rolls the torso at cycles 110..140: replayed in open
   // loop (the balance switch swallowed), the commands must differ — so the log really covers paper §4.
-  const ModuleConfig cfg = configOf(kLogs[1]);
-  const std::string dev = "/tmp/naowalk-test-replay-open-" + std::to_string(::getpid()) + ".sock";
-  DeviceServer server(dev);
-  LocomotionModule m(cfg.module, cfg.engine);
-  m.setMessageSink([](const std::string&) {});
-  m.start(dev);
-  ReplayOptions o;
-  o.control = [&](const std::string& line) {
-    return line.rfind("config balance", 0) == 0 ? true : executeControlLine(m, line) == "ok";
-  };
-  const ReplayResult r = replayLog(kLogs[1], server, o);
-  m.stop();
+  const ReplayResult r = replay(kLogs[1], configOf(kLogs[1]), Calls::BalanceSwallowed).result;
   CHECK(!r.passed());
   CHECK_GT(r.mismatched, 10u);
   CHECK_GT(r.first_mismatch, 100u);  // identical until the push

@@ -7,7 +7,8 @@
 //       through the control endpoint, compares every answer with the recorded command. Prints a summary;
 //       exit status 0 only if every answer matched within the tolerance and none was missed.
 //   naowalk-replay LOG --print-config
-//       The configuration the log was recorded with (INI, for naowalk-module --config).
+//       The configuration to replay the log with (INI, for naowalk-module --config): the one it was recorded
+//       with, the watchdog deadline at its maximum (module::replayConfig says why).
 //   naowalk-replay --record OUT --scenario walk|push [--config FILE]
 //       Record a golden log: an in-process module (config FILE or defaults, ramp_time 0.5 s) against an
 //       in-process perfect-servo device paced at the engine's cycle_time, driven by a fixed script.
@@ -158,7 +159,8 @@ int main(int argc, char** argv) {
       ("rate", po::value<std::string>()->default_value("fast"), "recorded | fast (as fast as the module answers)")
       ("tolerance", po::value<double>()->default_value(1e-5), "largest accepted deviation per joint")
       ("timeout", po::value<double>()->default_value(1.0), "seconds to wait for each answer")
-      ("print-config", "print the configuration the log was recorded with (INI) and exit")
+      ("print-config", "print the configuration to replay the log with (INI) and exit: the recorded one, the "
+                       "watchdog deadline at its maximum")
       ("record", po::value<std::string>(), "record a golden log to this file (with --scenario)")
       ("scenario", po::value<std::string>(), "walk | push (for --record)")
       ("config", po::value<std::string>(), "module configuration for --record (INI)");
@@ -201,10 +203,9 @@ int main(int argc, char** argv) {
     }
     const std::string log = vm["log"].as<std::string>();
     if (vm.count("print-config")) {
-      std::ifstream f(log, std::ios::binary);
-      if (!f) throw std::runtime_error("cannot open " + log);
-      CycleLogReader reader(f);
-      std::cout << reader.header().metadata;
+      std::cout << "; the configuration " << log << " was recorded with; answer_deadline at its maximum for a\n"
+                   "; replay (a watchdog hold on a slow or loaded machine must not stand in for an answer)\n"
+                << configToIni(replayConfig(log));
       return 0;
     }
     if (!vm.count("device")) {

@@ -18,6 +18,7 @@
 // and checks every answer against the recorded command.
 #pragma once
 
+#include "naowalk/module/config.hpp"             // ModuleConfig (replay)
 #include "naowalk/module/locomotion_module.hpp"  // ModuleCommand (replay)
 #include "naowalk/module/msgpack.hpp"
 
@@ -156,6 +157,14 @@ struct ReplayResult {
     return error.empty() && mismatched == 0 && missed_answers == 0 && bad_answers == 0 && compared > 0;
   }
 };
+
+/// The module configuration to replay a log with: the one it was recorded with (the log header's metadata),
+/// except the watchdog deadline, at its maximum. A replay compares every answer bit for bit, and a watchdog
+/// hold is the module's defined answer to a cycle that is late on the replaying machine (slow, loaded, or
+/// running sanitizer code): with the recorded 6 ms one preempted cycle answers with the previous command, and
+/// the replay would judge the machine's speed instead of the behaviour. Throws std::runtime_error if the log
+/// cannot be opened or its header read, std::invalid_argument if its metadata is not a valid configuration.
+ModuleConfig replayConfig(const std::string& log_path);
 
 /// The control line that reproduces a logged API call ("wakeUp", "move 0.1 0 0" with 17 digits, ...).
 std::string controlLineFor(const ModuleCommand& c);

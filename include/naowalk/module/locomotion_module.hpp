@@ -207,6 +207,9 @@ class LocomotionModule {
     double rest_time = 1.5;
     double rest_stiffness = 0.5;
     double answer_deadline = 0.006;
+    /// The largest accepted answer_deadline. A replay runs its module with it, so that the comparison of
+    /// every answer with the log does not depend on the replaying machine's speed or load.
+    static constexpr double kMaxAnswerDeadline = 1.0;
     double watchdog_poll = 0.0005;
     double fall_angle = 0.8;
     int fall_cycles = 5;
