@@ -3,6 +3,7 @@
 // max_clients cannot make the endpoint's memory grow (bounded buffers), and the module keeps being served.
 // (Covered there: a flooding and a stalled client do not delay the cycle, max_clients, over-long lines.)
 #include "check.hpp"
+#include "wait.hpp"
 
 #include "naowalk/module/control_endpoint.hpp"
 #include "naowalk/module/locomotion_module.hpp"
@@ -62,7 +63,7 @@ TEST_CASE(floods_endless_lines_and_churn_do_not_grow_memory) {
     CHECK(w.connectUnix(path("h")));
     flood(w.nativeHandle(), status_lines, 0.2);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // settle (the RSS baseline only)
   const long rss0 = residentKb();
 
   // 1. Flooding without ever reading: replies back up in the socket, the endpoint stops reading that client.
@@ -81,16 +82,17 @@ TEST_CASE(floods_endless_lines_and_churn_do_not_grow_memory) {
   CHECK(a.connectUnix(path("h")));
   CHECK(b.connectUnix(path("h")));
   CHECK(d.connectUnix(path("h")));
-  CHECK(a.request("help", reply, 2.0));  // all three are being served: the limit (4) is full
-  CHECK(b.request("help", reply, 2.0));
-  CHECK(d.request("help", reply, 2.0));
+  for (ControlClient* c : {&a, &b, &d}) {  // all three are being served (not refused): the limit (4) is full
+    CHECK(c->request("help", reply, 2.0));
+    CHECK_EQ(reply.rfind("commands:", 0), 0u);
+  }
   int refused = 0;
   for (int i = 0; i < 300; ++i) {
     ControlClient c;
     if (!c.connectUnix(path("h"))) continue;
     if (i % 2 == 0) {
       std::string r;
-      if (c.readLine(r, 0.5) && r == "error: too many clients") ++refused;
+      if (c.readLine(r, 2.0) && r == "error: too many clients") ++refused;
     }
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -109,7 +111,7 @@ TEST_CASE(floods_endless_lines_and_churn_do_not_grow_memory) {
   // A well-behaved client is still served.
   ControlClient good;
   a.close();
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  CHECK(test::waitUntil([&] { return ep->clientCount() < 4; }));  // the endpoint has seen a go
   CHECK(good.connectUnix(path("h")));
   CHECK(good.request("moveIsActive", reply, 2.0));
   CHECK_EQ(reply, std::string("false"));

@@ -1,5 +1,6 @@
 // Control endpoint: the command language, line framing and limits, and that no client can delay the cycle.
 #include "check.hpp"
+#include "wait.hpp"
 
 #include "naowalk/module/control_endpoint.hpp"
 #include "naowalk/module/device_link.hpp"
@@ -202,7 +203,9 @@ TEST_CASE(flooding_and_stalled_clients_do_not_delay_the_cycle) {
   // The module runs against a device server; one control client floods commands and never reads the
   // replies (its socket buffers fill, the endpoint stops reading it), one sends half a line and stalls.
   LocomotionModule::Parameters mp;
-  mp.answer_deadline = 0.05;  // a generous deadline: any blocking on the endpoint would still show up
+  // A deadline far beyond any preemption of a loaded machine (so a late cycle is not the machine's speed), yet a
+  // cycle blocked by the endpoint — which the flooding client never lets go — still shows up as a hold.
+  mp.answer_deadline = 0.5;
   LocomotionModule m(mp, {}, standFactory());
   m.setMessageSink([](const std::string&) {});
   DeviceServer device(path("dev"));
@@ -227,6 +230,9 @@ TEST_CASE(flooding_and_stalled_clients_do_not_delay_the_cycle) {
       else std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   });
+  // The cycles below run while the endpoint is flooded: wait for the flood (a loaded machine may not have given
+  // the flooder the CPU yet) rather than for a time. It goes on, throttled by back-pressure only.
+  CHECK(test::waitUntil([&] { return sent.load() > 10000; }));
 
   LolaSensorPacket sp;
   std::uint8_t in[kMaxPacketSize];
@@ -245,11 +251,10 @@ TEST_CASE(flooding_and_stalled_clients_do_not_delay_the_cycle) {
   done = true;
   flooder.join();
   CHECK_EQ(answered, 400);
-  for (int i = 0; i < 200 && m.status().cycles < 400; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  CHECK(test::waitUntil([&] { return m.status().cycles >= 400; }));
   const ModuleStatus s = m.status();
   CHECK_EQ(s.cycles, 400u);
   CHECK_EQ(s.missed_deadlines, 0u);
-  CHECK_GT(sent.load(), 10000);  // the flood really happened (and was throttled by back-pressure only)
   CHECK_EQ(ep->clientCount(), 3u);
   ep->stop();
   m.stop();

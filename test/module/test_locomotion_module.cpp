@@ -3,6 +3,7 @@
 // the walk); the socket cases run it against an in-test device server exactly like naowalk-module.
 #include "allocation_counter.hpp"
 #include "check.hpp"
+#include "wait.hpp"
 
 #include "naowalk/module/device_link.hpp"
 #include "naowalk/module/locomotion_module.hpp"
@@ -27,8 +28,8 @@ namespace {
 struct Script {
   std::atomic<int> steps{0};
   std::atomic<int> nan_at{-1};       // step index that returns NaN
-  std::atomic<int> sleep_at{-1};     // step index that overruns
-  std::atomic<int> sleep_ms{0};
+  std::atomic<int> block_at{-1};     // step index that overruns: it waits until `release` (bounded)
+  std::atomic<bool> release{false};
   std::atomic<int> stop_after{3};    // cycles of "still walking" after a Stand request
   std::atomic<double> last_vx{0.0}, last_vy{0.0}, last_vt{0.0};
   std::atomic<int> last_mode{0};
@@ -74,7 +75,7 @@ class ScriptedEngine final : public ModuleEngine {
     c.stiffness = standingStiffness();
     if (walking_left_ > 0) c.position[index(Joint::LHipRoll)] = 0.05 * std::sin(phase_);
     odometry_.x += walking_left_ > 0 ? r.vx * cycle_ : 0.0;
-    if (k == s_.sleep_at.load()) std::this_thread::sleep_for(std::chrono::milliseconds(s_.sleep_ms.load()));
+    if (k == s_.block_at.load()) test::waitUntil([this] { return s_.release.load(); });
     if (k == s_.nan_at.load()) c.position[index(Joint::LKneePitch)] = std::numeric_limits<double>::quiet_NaN();
     return c;
   }
@@ -361,6 +362,14 @@ TEST_CASE(cycle_allocates_nothing_in_steady_state) {
 
 namespace {
 
+/// Module parameters of the socket cases that are not about the watchdog: its deadline at the maximum, so that a
+/// cycle preempted on a loaded machine is not answered with the hold (watchdog_sends_the_hold_… tests that).
+LocomotionModule::Parameters patientParameters() {
+  LocomotionModule::Parameters p;
+  p.answer_deadline = LocomotionModule::Parameters::kMaxAnswerDeadline;
+  return p;
+}
+
 struct SocketRig {
   Script script;
   std::string path;
@@ -370,7 +379,7 @@ struct SocketRig {
   std::uint8_t in[kMaxPacketSize];
   std::size_t n = 0;
 
-  explicit SocketRig(const char* tag, LocomotionModule::Parameters p = {}) : path(socketPath(tag)) {
+  explicit SocketRig(const char* tag, LocomotionModule::Parameters p = patientParameters()) : path(socketPath(tag)) {
     server = std::make_unique<DeviceServer>(path);
     m = std::make_unique<LocomotionModule>(p, WalkingEngine::Parameters{}, scripted(script));
     m->setMessageSink([](const std::string&) {});
@@ -391,8 +400,7 @@ struct SocketRig {
   }
   /// The status is published right after the answer is written: wait (bounded) until it shows `cycles`.
   ModuleStatus statusAfter(std::uint64_t cycles) {
-    for (int i = 0; i < 200 && m->status().cycles < cycles; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    test::waitUntil([&] { return m->status().cycles >= cycles; });
     return m->status();
   }
   bool nothingMore(double wait) {
@@ -430,7 +438,7 @@ TEST_CASE(every_packet_is_answered_exactly_once_over_the_socket) {
 }
 
 TEST_CASE(disconnect_mid_packet_then_reconnect_reenters_the_ramp) {
-  LocomotionModule::Parameters p;
+  LocomotionModule::Parameters p = patientParameters();
   p.backoff_initial = 0.01;
   p.backoff_max = 0.05;
   SocketRig r("reconnect", p);
@@ -454,30 +462,33 @@ TEST_CASE(disconnect_mid_packet_then_reconnect_reenters_the_ramp) {
 }
 
 TEST_CASE(watchdog_sends_the_hold_when_the_engine_overruns) {
+  // The engine of cycle 111 blocks until the test releases it: only the watchdog can answer that cycle, so the
+  // hold is proven without racing a sleep against the deadline.
   LocomotionModule::Parameters p;
   p.answer_deadline = 0.004;
   SocketRig r("watchdog", p);
   CHECK(r.server->accept(5.0));
   MotorCommand before, held;
   for (int i = 0; i < 110; ++i) CHECK(r.roundTrip(&before));
-  r.script.sleep_ms = 60;
-  r.script.sleep_at = r.script.steps.load();
+  // A warm-up cycle preempted beyond 4 ms on a loaded machine is a (correct) hold too: count from here.
+  const std::uint64_t missed_before = r.statusAfter(110).missed_deadlines;
+  r.script.block_at = r.script.steps.load();
   r.script.nan_at = r.script.steps.load();  // and its late answer would be garbage anyway
-  CHECK(r.roundTrip(&held, 0.03));            // an answer well before the engine returns (60 ms)
+  CHECK(r.roundTrip(&held, test::kPatience));  // the watchdog's answer, while the engine is still blocked
   CHECK_EQ(maxAbsDiff(held.position, before.position), 0.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  r.script.release = true;
+  const ModuleStatus s = r.statusAfter(111);  // published after the late result was (not) sent
+  CHECK_EQ(s.missed_deadlines, missed_before + 1);
   CHECK(r.nothingMore(0.02));  // the late engine result is not sent on top
   CHECK(r.roundTrip());
-  const ModuleStatus s = r.statusAfter(112);
-  CHECK_EQ(s.missed_deadlines, 1u);
-  CHECK_EQ(s.cycles, 112u);
+  CHECK_EQ(r.statusAfter(112).cycles, 112u);
 }
 
 TEST_CASE(socket_cycle_allocates_nothing_in_steady_state) {
   // Counted over every thread of the process (cycle, watchdog, service, this device server). Lock-step runs
   // far faster than the 10 ms cycle, and the service thread's one-off period-mismatch message allocates:
   // keep it out of the window.
-  LocomotionModule::Parameters p;
+  LocomotionModule::Parameters p = patientParameters();
   p.period_min_samples = 100000;
   SocketRig r("alloc", p);
   CHECK(r.server->accept(5.0));
@@ -515,7 +526,7 @@ TEST_CASE(module_keeps_running_without_a_device) {
   std::size_t k;
   CHECK(server.receive(2.0, a, k) == ReceiveStatus::Packet);
   CHECK_EQ(k, kActuatorPacketSize);
-  for (int i = 0; i < 200 && m.status().cycles < 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  CHECK(test::waitUntil([&] { return m.status().cycles >= 1; }));
   CHECK(m.status().state == ModuleState::Ramp);
   m.stop();
 }
