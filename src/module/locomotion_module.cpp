@@ -1000,6 +1000,10 @@ bool LocomotionModule::moveIsActive() const noexcept {
 Pose2 LocomotionModule::getRobotPosition() const noexcept { return impl_->status_lock.read().odometry; }
 ModuleStatus LocomotionModule::status() const noexcept { return impl_->status_lock.read(); }
 
+std::size_t LocomotionModule::logBacklog() const noexcept { return impl_->ring ? impl_->ring->size() : 0; }
+
+std::size_t LocomotionModule::logCapacity() noexcept { return kLogRingSize; }
+
 Eigen::Vector3d LocomotionModule::moveTowardScale() const noexcept {
   return {impl_->scale_x.load(), impl_->scale_y.load(), impl_->scale_t.load()};
 }

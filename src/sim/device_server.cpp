@@ -213,8 +213,9 @@ bool SimDeviceServer::corrupt(double t) noexcept {
 
 bool SimDeviceServer::waitAnswer(double deadline) noexcept {
   for (;;) {
-    const double left = deadline - module::steadySeconds();
-    if (left <= 0.0) return false;
+    // Past the deadline the socket is still read once without waiting: an answer that arrived in time, while
+    // this thread was not scheduled, is not a missed one.
+    const double left = std::max(0.0, deadline - module::steadySeconds());
     const std::uint8_t* data = nullptr;
     std::size_t n = 0;
     const module::ReceiveStatus st = server_->receive(left, data, n);
@@ -223,6 +224,7 @@ bool SimDeviceServer::waitAnswer(double deadline) noexcept {
       server_->closeClient();
       return false;
     }
+    if (left <= 0.0) return false;
   }
 }
 

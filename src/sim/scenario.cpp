@@ -498,6 +498,11 @@ long residentKb() {
 
 std::atomic<int> g_run_counter{0};
 
+// How long the runner waits for the module's other threads — its status after a lock-step answer, its log
+// writer, a control reply — before it gives up. A correct module needs microseconds to milliseconds; the bound
+// is there so that a broken one ends the run, and is far beyond any slow, loaded or sanitizer-built machine.
+constexpr double kPatience = 30.0;  // s
+
 /// The script's side of the module: the in-process API, or the external module's control socket.
 struct Driver {
   LocomotionModule* module = nullptr;
@@ -571,8 +576,10 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   ep.balance = s.balance;
   applyEngineOverrides(ep, s.engine_overrides);
   LocomotionModule::Parameters mp = opt.module;
-  if (opt.lock_step) mp.answer_deadline = 1.0;  // the watchdog must never race the cycle in lock-step
   applyModuleOverrides(mp, s.module_overrides);
+  // The watchdog must never race the cycle in lock-step (the device waits for every answer, so the machine's
+  // speed must not decide what goes out): after the scenario's overrides, which cannot lower it.
+  if (opt.lock_step) mp.answer_deadline = LocomotionModule::Parameters::kMaxAnswerDeadline;
 
   const JointArray pose = WalkingEngine(ep).standingPose();
   SimRobot robot(opt.sim, opt.model_path.empty() ? SimRobot::defaultModelPath() : opt.model_path);
@@ -633,7 +640,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   auto syncStatus = [&]() -> module::ModuleStatus {
     module::ModuleStatus st = mod->status();
     if (!opt.lock_step) return st;
-    const double until = module::steadySeconds() + 1.0;
+    const double until = module::steadySeconds() + kPatience;
     while (st.cycles < sent && module::steadySeconds() < until) {
       std::this_thread::yield();
       st = mod->status();
@@ -641,6 +648,13 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     return st;
   };
   auto exchangePacket = [&]() -> CycleOutcome {
+    // Lock-step and in-process: the device is the clock and can wait for the module's log writer too, so a
+    // log is complete however slow the writer's disk or CPU share (in real time the module drops and counts).
+    if (mod && opt.lock_step && mod->logBacklog() > module::LocomotionModule::logCapacity() / 2) {
+      const double until = module::steadySeconds() + kPatience;
+      while (mod->logBacklog() > module::LocomotionModule::logCapacity() / 4 && module::steadySeconds() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     const CycleOutcome o = server->exchange();
     if (o.sent) ++sent;
     return o;
@@ -692,11 +706,12 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
           std::string reply;
           const std::uint64_t pick = rng() % 40;
           if (pick == 0) {
-            if (c.request(too_long, reply, 2.0) && reply == "error: line too long") ++traffic_lines;
+            if (c.request(too_long, reply, kPatience) && reply == "error: line too long") ++traffic_lines;
             else ++traffic_failures;
             c.close();
             connected = false;
-          } else if (c.request(lines[pick % (sizeof(lines) / sizeof(lines[0]))], reply, 2.0) && !reply.empty()) {
+          } else if (c.request(lines[pick % (sizeof(lines) / sizeof(lines[0]))], reply, kPatience) &&
+                     !reply.empty()) {
             ++traffic_lines;
           } else {
             ++traffic_failures;

@@ -121,25 +121,27 @@ TEST_CASE(serves_896_byte_packets_with_the_robot_sensors) {
 }
 
 TEST_CASE(lock_step_missing_answers_hold_the_command_and_are_counted) {
+  // Each unanswered packet costs the whole answer_timeout; the answered ones must never come near it, also on
+  // a slow, loaded machine: a timeout of 1 s and three packets left unanswered.
   SimRobot robot(SimParameters().noiseless());
   const JointArray pose = defaultStandingPose();
   const std::string path = socketPath("b");
   SimDeviceServer::Parameters p;
-  p.answer_timeout = 0.05;
+  p.answer_timeout = 1.0;
   SimDeviceServer server(robot, path, holdOf(pose), p);
   Client client(path);
-  client.skip_from = 0;  // the first 30 packets stay unanswered
-  client.skip_to = 30;
+  client.skip_from = 0;  // the first 3 packets stay unanswered
+  client.skip_to = 3;
   CHECK(client.link.connect());
   CHECK(server.waitForClient(2.0));
   client.run();
-  for (int k = 0; k < 30; ++k) server.cycle();
-  CHECK_EQ(server.missedAnswers(), 30u);
+  for (int k = 0; k < 3; ++k) server.cycle();
+  CHECK_EQ(server.missedAnswers(), 3u);
   // Held: the initial pose (HeadYaw 0), not the client's 0.5.
   CHECK_NEAR(robot.sensors().position[index(Joint::HeadYaw)], pose[index(Joint::HeadYaw)], 0.01);
   for (int k = 0; k < 60; ++k) server.cycle();
-  CHECK_EQ(server.missedAnswers(), 30u);
-  CHECK_EQ(server.cycles(), 90u);
+  CHECK_EQ(server.missedAnswers(), 3u);
+  CHECK_EQ(server.cycles(), 63u);
   CHECK_NEAR(robot.sensors().position[index(Joint::HeadYaw)], 0.5, 0.02);
 }
 

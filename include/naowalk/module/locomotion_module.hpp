@@ -264,6 +264,11 @@ class LocomotionModule {
 
   /// Log every cycle to `path` (cycle_log format). Call before start(); throws std::runtime_error on I/O errors.
   void openLog(const std::string& path);
+  /// Log records the cycle has queued that the writer thread has not written yet (0 without a log). A device
+  /// that can wait — the simulator in lock-step — keeps this below logCapacity() so its log drops nothing.
+  std::size_t logBacklog() const noexcept;
+  /// Records the log's ring holds: beyond them the cycle drops records (counted in ModuleStatus::log_drops).
+  static std::size_t logCapacity() noexcept;
   /// Messages from outside the cycle path (period mismatch, connects, engine swaps). Default: stderr.
   void setMessageSink(std::function<void(const std::string&)> sink);
 
