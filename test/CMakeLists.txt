@@ -3,6 +3,15 @@
 add_library(naowalk_check INTERFACE)
 target_include_directories(naowalk_check INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
+# CTest's TIMEOUT is a bound for a hung test only, never a performance check (those live in naowalk-bench):
+# the slowest test takes ~11 s in Release here, sanitizer code runs ~15x slower, and a slow machine under full
+# load (tools/run-tests-under-load.sh) several times more again.
+if(NAOWALK_SANITIZE)
+  set(naowalk_test_timeout 3000)
+else()
+  set(naowalk_test_timeout 600)
+endif()
+
 # naowalk_test_dir(<dir> <label> <libraries...>)
 function(naowalk_test_dir dir label)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
@@ -12,7 +21,7 @@ function(naowalk_test_dir dir label)
     target_link_libraries(${name} PRIVATE naowalk_check naowalk_support ${ARGN})
     naowalk_warnings(${name})
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 600
+    set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT ${naowalk_test_timeout}
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()
 endfunction()
