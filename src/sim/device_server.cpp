@@ -213,9 +213,10 @@ bool SimDeviceServer::corrupt(double t) noexcept {
 
 bool SimDeviceServer::waitAnswer(double deadline) noexcept {
   for (;;) {
-    // Past the deadline the socket is still read once without waiting: an answer that arrived in time, while
-    // this thread was not scheduled, is not a missed one.
+    // Lock-step: past the deadline the socket is still read once without waiting, so an answer that arrived in
+    // time while this thread was not scheduled is not a missed one. Real time: the window is the wall clock's.
     const double left = std::max(0.0, deadline - module::steadySeconds());
+    if (left <= 0.0 && !params_.lock_step) return false;
     const std::uint8_t* data = nullptr;
     std::size_t n = 0;
     const module::ReceiveStatus st = server_->receive(left, data, n);
