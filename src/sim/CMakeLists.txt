@@ -40,7 +40,10 @@ naowalk_warnings(naowalk_sim)
 if(TARGET naowalk::module)
   target_sources(naowalk_sim PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/device_server.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/scenario.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/scenario_library.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/scenario_file.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/scenario_runner.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/scenario_outputs.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/experiments.cpp)
   target_link_libraries(naowalk_sim PUBLIC naowalk::module)

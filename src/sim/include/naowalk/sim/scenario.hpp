@@ -253,7 +253,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& options);
 /// trace.csv: one header line, one line per TraceRow (columns named in the header).
 void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
-/// realtime_factor, missed_answers; plus the scenario metrics, see metricsJson in scenario.cpp).
+/// realtime_factor, missed_answers; plus the scenario metrics, see writeMetricsJson in scenario_outputs.cpp).
 void writeMetricsJson(const RunResult& r, std::ostream& out);
 /// One summary line (no newline).
 std::string summaryLine(const RunResult& r);

@@ -1,0 +1,138 @@
+// The built-in scenarios of naowalk-sim (naowalk/sim/scenario.hpp) and the names of their parts.
+#include "naowalk/sim/scenario.hpp"
+
+#include "scenario_detail.hpp"
+
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace naowalk::sim {
+
+const char* actionName(ScenarioEvent::Action a) noexcept {
+  switch (a) {
+    case ScenarioEvent::Action::WalkOnSpot: return "walk-on-spot";
+    case ScenarioEvent::Action::Move: return "move";
+    case ScenarioEvent::Action::MoveToward: return "move-toward";
+    case ScenarioEvent::Action::Stop: return "stop";
+    case ScenarioEvent::Action::Balance: return "balance";
+    case ScenarioEvent::Action::WakeUp: return "wake-up";
+    case ScenarioEvent::Action::Rest: return "rest";
+  }
+  return "?";
+}
+
+namespace detail {
+
+const char* directionName(PushSpec::Direction d) {
+  switch (d) {
+    case PushSpec::Direction::Left: return "left";
+    case PushSpec::Direction::Support: return "support";
+    case PushSpec::Direction::Swing: return "swing";
+    case PushSpec::Direction::Forward: return "forward";
+  }
+  return "?";
+}
+
+}  // namespace detail
+
+namespace {
+
+ScenarioEvent event(double t, ScenarioEvent::Action a, double vx = 0.0, double vy = 0.0, double vt = 0.0) {
+  ScenarioEvent e;
+  e.time = t;
+  e.action = a;
+  e.vx = vx;
+  e.vy = vy;
+  e.vtheta = vt;
+  return e;
+}
+
+}  // namespace
+
+std::vector<std::string> builtinScenarioNames() {
+  return {"stand", "walk-on-spot", "walk", "push-stand", "tilt-release", "push-walk-on-spot", "soak"};
+}
+
+Scenario builtinScenario(const std::string& name) {
+  Scenario s;
+  s.name = name;
+  using A = ScenarioEvent::Action;
+  if (name == "stand") {
+    s.description = "the module standing still";
+    s.seconds = 5.0;
+  } else if (name == "walk-on-spot") {
+    s.description = "the module walking on the spot from t = 0";
+    s.seconds = 6.0;
+    s.events.push_back(event(0.0, A::WalkOnSpot));
+  } else if (name == "walk") {
+    s.description = "the module walking forward at 0.05 m/s from t = 0";
+    s.seconds = 8.0;
+    s.events.push_back(event(0.0, A::Move, 0.05));
+  } else if (name == "push-stand") {
+    s.description = "fixed standing pose held by the servos (no controller), pushed sideways at 0.5 s";
+    s.controller = Scenario::Controller::Fixed;
+    s.seconds = 4.0;
+    PushSpec p;
+    p.impulse = 2.0;
+    p.time = 0.5;
+    s.pushes.push_back(p);
+  } else if (name == "tilt-release") {
+    s.description = "the module standing, released tilted 0.1 rad onto the outer edge of the right sole";
+    s.seconds = 4.0;
+    s.initial_roll = 0.1;
+  } else if (name == "push-walk-on-spot") {
+    s.description = "walking on the spot, a lateral push of 1 N s at 2.5 s (paper Figs. 7 and 8)";
+    s.seconds = 6.0;
+    s.events.push_back(event(0.0, A::WalkOnSpot));
+    PushSpec p;
+    p.impulse = 1.0;
+    p.time = 2.5;
+    s.pushes.push_back(p);
+  } else if (name == "soak") {
+    s = soakScenario(3600.0, 1);
+  } else {
+    std::string known;
+    for (const std::string& n : builtinScenarioNames()) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown scenario '" + name + "' (built-in: " + known +
+                                "; or a scenario file *.json / *.ini)");
+  }
+  return s;
+}
+
+Scenario soakScenario(double seconds, std::uint64_t seed) {
+  // Reproducible random segments (std::mt19937_64 is specified exactly; the distributions are drawn by hand so
+  // the sequence does not depend on the standard library's distribution implementations).
+  std::mt19937_64 rng(seed);
+  auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0));
+  };
+  Scenario s;
+  s.name = "soak";
+  s.description = "soak: random walking on the spot, velocity requests, pauses and sub-envelope pushes";
+  s.seconds = seconds;
+  using A = ScenarioEvent::Action;
+  for (double t = 0.0; t < seconds;) {
+    const double u = uniform(0.0, 1.0);
+    if (u < 0.4) s.events.push_back(event(t, A::WalkOnSpot));
+    else if (u < 0.85)
+      s.events.push_back(event(t, A::Move, uniform(-0.02, 0.05), uniform(-0.02, 0.02), uniform(-0.2, 0.2)));
+    else s.events.push_back(event(t, A::Stop));
+    t += uniform(5.0, 20.0);
+  }
+  // Pushes: lateral |J| ≤ 0.8 N·s (open loop survives 1.16 N·s at its weakest phase, experiments report §4) or
+  // sagittal |J| ≤ 0.8 N·s, at random times, not closer than 6 s to each other.
+  for (double t = uniform(6.0, 12.0); t < seconds - 2.0; t += uniform(6.0, 12.0)) {
+    PushSpec p;
+    p.time = t;
+    p.impulse = uniform(0.3, 0.8) * (uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0);
+    p.direction = uniform(0.0, 1.0) < 0.5 ? PushSpec::Direction::Left : PushSpec::Direction::Forward;
+    p.height = 0.043;  // the torso CoM height, as the envelope was measured
+    s.pushes.push_back(p);
+  }
+  s.stop_after_fall = 1.0;
+  return s;
+}
+
+}  // namespace naowalk::sim

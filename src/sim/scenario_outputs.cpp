@@ -1,0 +1,193 @@
+// What a naowalk-sim run leaves behind (naowalk/sim/scenario.hpp): the trace CSV, metrics.json and the
+// summary line. The figures are drawn from the trace by tools/sim/main.cpp.
+#include "naowalk/sim/scenario.hpp"
+
+#include "naowalk/module/locomotion_module.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <ostream>
+#include <string>
+
+namespace naowalk::sim {
+
+// ============================================================================ outputs
+
+namespace {
+
+void num(std::ostream& o, double v) {
+  if (!std::isfinite(v)) {
+    o << "nan";
+    return;
+  }
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.9g", v);
+  o << b;
+}
+
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.9g", v);
+  return b;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof(b), "\\u%04x", c);
+      o += b;
+    } else o += c;
+  }
+  return o + "\"";
+}
+
+}  // namespace
+
+void writeTraceCsv(const RunResult& r, std::ostream& o) {
+  o << "time,com_x,com_y,com_z,com_vy,zmp_x,zmp_y,com_cmd_x,com_cmd_y,zmp_ref_x,zmp_ref_y,torso_roll,torso_pitch,"
+       "roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,time_to_exchange,dt_s_min,delay,"
+       "delay_reason,step_stretch,sole_angle,avc_offset,exchange,push_force,module_state,telemetry,fallen";
+  for (std::size_t j = 0; j < kJointCount; ++j) o << ",q_" << jointName(static_cast<Joint>(j));
+  o << '\n';
+  for (const TraceRow& w : r.trace) {
+    const double vals[] = {w.time, w.com.x(), w.com.y(), w.com.z(), w.com_velocity.y(), w.zmp.x(), w.zmp.y(),
+                           w.com_cmd.x(), w.com_cmd.y(), w.zmp_ref.x(), w.zmp_ref.y(), w.torso_roll, w.torso_pitch,
+                           w.roll_rate, w.gyro_x, w.sole_roll[0], w.sole_roll[1], w.foot_force[0], w.foot_force[1]};
+    bool first = true;
+    for (double v : vals) {
+      if (!first) o << ',';
+      first = false;
+      num(o, v);
+    }
+    o << ',' << w.support << ',';
+    num(o, w.time_to_exchange < 1e3 ? w.time_to_exchange : std::numeric_limits<double>::quiet_NaN());
+    o << ',';
+    num(o, w.dt_s_min < 1e3 ? w.dt_s_min : std::numeric_limits<double>::quiet_NaN());
+    o << ',';
+    num(o, w.delay);
+    o << ',' << w.delay_reason << ',';
+    num(o, w.step_stretch);
+    o << ',';
+    num(o, w.sole_angle);
+    o << ',';
+    num(o, w.avc_offset);
+    o << ',' << (w.exchange ? 1 : 0) << ',';
+    num(o, w.push_force);
+    o << ',' << w.module_state << ',' << (w.telemetry ? 1 : 0) << ',' << (w.fallen ? 1 : 0);
+    for (double q : w.command) {
+      o << ',';
+      num(o, q);
+    }
+    o << '\n';
+  }
+}
+
+void writeMetricsJson(const RunResult& r, std::ostream& o) {
+  const Scenario& s = r.scenario;
+  // Scenario metrics from the trace.
+  double max_com_y = 0.0, max_roll_rate = 0.0, max_tilt = 0.0;
+  std::array<double, 2> max_sole_roll{0.0, 0.0};
+  for (const TraceRow& w : r.trace) {
+    max_com_y = std::max(max_com_y, std::fabs(w.com.y()));
+    max_roll_rate = std::max(max_roll_rate, std::fabs(w.roll_rate));
+    max_tilt = std::max(max_tilt, std::fabs(w.torso_roll));
+    for (int f = 0; f < 2; ++f) max_sole_roll[f] = std::max(max_sole_roll[f], std::fabs(w.sole_roll[f]));
+  }
+  // Lateral CoM amplitude (half peak-to-peak) over the second before the first push (or the last second).
+  const double t_ref = r.pushes.empty() ? (r.trace.empty() ? 0.0 : r.trace.back().time) : r.pushes.front().time;
+  double lo = 1e9, hi = -1e9;
+  for (const TraceRow& w : r.trace)
+    if (w.time >= t_ref - 1.0 && w.time < t_ref) lo = std::min(lo, w.com.y()), hi = std::max(hi, w.com.y());
+  const double amplitude = hi >= lo ? 0.5 * (hi - lo) : std::numeric_limits<double>::quiet_NaN();
+  double mean_step = std::numeric_limits<double>::quiet_NaN();
+  if (r.exchanges.size() >= 2)
+    mean_step = (r.exchanges.back() - r.exchanges.front()) / static_cast<double>(r.exchanges.size() - 1);
+
+  o << "{\n";
+  o << "  \"scenario\": " << jsonString(s.name) << ",\n";
+  o << "  \"description\": " << jsonString(s.description) << ",\n";
+  o << "  \"configuration\": " << jsonString(balanceModeName(s.balance)) << ",\n";
+  o << "  \"controller\": " << jsonString(s.controller == Scenario::Controller::Module ? "module" : "fixed") << ",\n";
+  o << "  \"fell\": " << (r.fell ? "true" : "false") << ",\n";
+  o << "  \"fall_time_s\": " << (r.fell ? jsonNumber(r.fall_time) : "null") << ",\n";
+  o << "  \"sim_seconds\": " << jsonNumber(r.sim_seconds) << ",\n";
+  o << "  \"wall_seconds\": " << jsonNumber(r.wall_seconds) << ",\n";
+  o << "  \"cpu_seconds\": " << jsonNumber(r.cpu_seconds) << ",\n";
+  o << "  \"setup_seconds\": " << jsonNumber(r.setup_seconds) << ",\n";
+  o << "  \"realtime_factor\": " << jsonNumber(r.realtimeFactor()) << ",\n";
+  o << "  \"cpu_realtime_factor\": " << jsonNumber(r.cpu_seconds > 0.0 ? r.sim_seconds / r.cpu_seconds : 0.0)
+    << ",\n";
+  o << "  \"missed_answers\": " << r.missed_answers << ",\n";
+  o << "  \"bad_answers\": " << r.bad_answers << ",\n";
+  o << "  \"cycles\": " << r.cycles << ",\n";
+  o << "  \"module_cycles\": " << r.module_cycles << ",\n";
+  o << "  \"module_watchdog_holds\": " << r.module_watchdog << ",\n";
+  o << "  \"module_final_state\": " << jsonString(r.final_state) << ",\n";
+  // Fault injection and robustness (issue 7): what the device injected, what the module counted.
+  o << "  \"faults\": {";
+  for (std::size_t i = 0; i < kFaultKindCount; ++i)
+    o << (i ? ", " : "") << jsonString(faultKindName(static_cast<FaultKind>(i))) << ": " << r.faults[i];
+  o << "},\n";
+  o << "  \"well_formed_sent\": " << r.well_formed_sent << ",\n";
+  o << "  \"answers\": " << r.answers << ",\n";
+  o << "  \"stale_answers\": " << r.stale_answers << ",\n";
+  o << "  \"accepts\": " << r.accepts << ",\n";
+  o << "  \"module_status\": " << module::statusJson(r.module_status) << ",\n";
+  o << "  \"log_records\": " << r.log_records << ",\n";
+  o << "  \"control_lines\": " << r.control_lines << ",\n";
+  o << "  \"control_failures\": " << r.control_failures << ",\n";
+  o << "  \"rss_start_kb\": " << r.rss_start_kb << ",\n";
+  o << "  \"rss_end_kb\": " << r.rss_end_kb << ",\n";
+  o << "  \"lock_step\": " << (r.lock_step ? "true" : "false") << ",\n";
+  o << "  \"physics_dt\": " << jsonNumber(r.physics_dt) << ",\n";
+  o << "  \"period\": " << jsonNumber(r.period) << ",\n";
+  o << "  \"seed\": " << r.seed << ",\n";
+  o << "  \"initial_roll_rad\": " << jsonNumber(s.initial_roll) << ",\n";
+  o << "  \"push_impulse_ns\": " << jsonNumber(r.pushes.empty() ? 0.0 : r.pushes.front().impulse) << ",\n";
+  o << "  \"pushes\": [";
+  for (std::size_t i = 0; i < r.pushes.size(); ++i) {
+    const PushRecord& p = r.pushes[i];
+    o << (i ? ", " : "") << "{\"time_s\": " << jsonNumber(p.time) << ", \"impulse_ns\": " << jsonNumber(p.impulse)
+      << ", \"force_n\": " << jsonNumber(p.force) << ", \"duration_s\": " << jsonNumber(p.duration)
+      << ", \"height_m\": " << jsonNumber(p.height) << ", \"direction\": " << jsonString(p.direction) << "}";
+  }
+  o << "],\n";
+  o << "  \"delays\": [";
+  for (std::size_t i = 0; i < r.delays.size(); ++i) {
+    const DelayRecord& d = r.delays[i];
+    o << (i ? ", " : "") << "{\"time_s\": " << jsonNumber(d.time) << ", \"cycles\": " << d.cycles
+      << ", \"reason\": " << jsonString(d.reason) << "}";
+  }
+  o << "],\n";
+  o << "  \"support_exchanges\": " << r.exchanges.size() << ",\n";
+  o << "  \"mean_step_duration_s\": " << jsonNumber(mean_step) << ",\n";
+  o << "  \"com_lateral_amplitude_before_push_m\": " << jsonNumber(amplitude) << ",\n";
+  o << "  \"max_abs_com_y_m\": " << jsonNumber(max_com_y) << ",\n";
+  o << "  \"max_abs_roll_rate_rad_s\": " << jsonNumber(max_roll_rate) << ",\n";
+  o << "  \"max_abs_torso_roll_rad\": " << jsonNumber(max_tilt) << ",\n";
+  o << "  \"max_abs_sole_roll_rad\": [" << jsonNumber(max_sole_roll[0]) << ", " << jsonNumber(max_sole_roll[1])
+    << "]\n";
+  o << "}\n";
+}
+
+std::string summaryLine(const RunResult& r) {
+  char b[512];
+  std::snprintf(b, sizeof(b),
+                "naowalk-sim: %s [%s%s] %.2f s simulated in %.2f s (%.1fx real time), %s%s, %llu cycles, "
+                "%llu missed answers, %zu push(es), %zu exchanges",
+                r.scenario.name.c_str(), balanceModeName(r.scenario.balance),
+                r.scenario.controller == Scenario::Controller::Fixed ? ", fixed pose" : "", r.sim_seconds,
+                r.wall_seconds, r.realtimeFactor(), r.fell ? "FELL at " : "stayed up",
+                r.fell ? (jsonNumber(r.fall_time) + " s").c_str() : "", static_cast<unsigned long long>(r.cycles),
+                static_cast<unsigned long long>(r.missed_answers), r.pushes.size(), r.exchanges.size());
+  return b;
+}
+
+}  // namespace naowalk::sim
