@@ -450,6 +450,145 @@ std::string csvPath(const std::filesystem::path& dir, BalanceMode m) {
   return (dir / (std::string("trace_") + balanceModeName(m) + ".csv")).string();
 }
 
+/// The per-configuration loop of tilt-release and push-walk-on-spot, written once: for each configuration
+/// `run(loop, mode, trace)` gives its metrics and trace (one ClosedLoop for all, as the runs are
+/// independent of each other), the trace goes to trace_<configuration>.csv, `line(metrics)` is printed; then
+/// metrics.json's text: the last configuration's metrics at the top level (the one with the controller —
+/// avc / both — when all ran, else the one given), every configuration's under "configurations".
+template <class Metrics, class Run, class Line>
+std::string runConfigurations(const char* scenario, const std::vector<BalanceMode>& modes,
+                              const std::filesystem::path& out, const SimParameters& sim, Run run, Line line) {
+  ClosedLoop loop(sim);
+  std::vector<Metrics> ms;
+  for (BalanceMode m : modes) {
+    LoopResult r;
+    ms.push_back(run(loop, m, r));
+    writeTrace(csvPath(out, m), r);
+    line(ms.back());
+  }
+  const std::string j = toJson(ms.back());
+  std::ostringstream metrics;
+  metrics << "{\"scenario\": \"" << scenario << "\", " << j.substr(1, j.size() - 2) << ", \"configurations\": {";
+  for (std::size_t i = 0; i < ms.size(); ++i)
+    metrics << (i ? ", " : "") << "\"" << balanceModeName(ms[i].balance) << "\": " << toJson(ms[i]);
+  metrics << "}}\n";
+  return metrics.str();
+}
+
+std::string tiltReleaseCli(const ExperimentCliOptions& o, const std::filesystem::path& out) {
+  std::vector<BalanceMode> modes{BalanceMode::Open, BalanceMode::AngularVelocity};
+  if (o.has_balance) modes = {o.balance};
+  TiltReleaseOptions t;
+  t.engine = o.engine;
+  if (o.tilt > 0.0) t.tilt = o.tilt;
+  if (o.seconds > 0.0) t.seconds = o.seconds;
+  const std::string metrics = runConfigurations<TiltReleaseMetrics>(
+      "tilt-release", modes, out, o.sim,
+      [&](ClosedLoop& loop, BalanceMode m, LoopResult& r) {
+        TiltReleaseMetrics tm = tiltRelease(loop, m, t, &r);
+        if (o.tilt_search) tm.largest_recoverable_tilt_rad = largestRecoverableTilt(loop, m, t);
+        return tm;
+      },
+      [](const TiltReleaseMetrics& m) {
+        std::printf("tilt-release %-6s %s\n", balanceModeName(m.balance), toJson(m).c_str());
+      });
+  if (o.figures) {
+    std::string plot = "set title 'Tilt and release: torso roll rate (paper Fig. 6)'\nset xlabel 'time after release [s]'\n"
+                       "set ylabel 'roll rate [rad/s]'\nplot ";
+    for (std::size_t i = 0; i < modes.size(); ++i)
+      plot += std::string(i ? ", " : "") + "'" + csvPath(out, modes[i]) + "' using 'time':'roll_rate' with lines lw 2 title '" +
+              balanceModeName(modes[i]) + "'";
+    gnuplot(out, "roll_rate", plot + "\n");
+  }
+  return metrics;
+}
+
+std::string pushWalkCli(const ExperimentCliOptions& o, const std::filesystem::path& out) {
+  std::vector<BalanceMode> modes{BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
+                                 BalanceMode::Both};
+  if (o.has_balance) modes = {o.balance};
+  PushWalkOptions p;
+  p.engine = o.engine;
+  if (std::isfinite(o.impulse)) p.impulse = o.impulse;
+  if (o.seconds > 0.0) p.seconds = o.seconds;
+  const std::string metrics = runConfigurations<PushWalkMetrics>(
+      "push-walk-on-spot", modes, out, o.sim,
+      [&](ClosedLoop& loop, BalanceMode m, LoopResult& r) { return pushWalkOnSpot(loop, m, p, &r); },
+      [](const PushWalkMetrics& m) {
+        std::printf("push-walk-on-spot %-6s fell %d pace_recovery_time_s %s delays %zu\n", balanceModeName(m.balance),
+                    m.fell ? 1 : 0, num(m.pace_recovery_time_s < 0 ? NAN : m.pace_recovery_time_s).c_str(),
+                    m.delays.size());
+      });
+  if (o.figures) {
+    std::string plot = "set multiplot layout " + std::to_string(modes.size()) + ",1 title 'Push while walking on the spot: lateral CoM (paper Fig. 8)'\n"
+                       "set ylabel 'y [m]'\nset yrange [-0.12:0.12]\n";
+    for (BalanceMode m : modes)
+      plot += std::string("set title '") + balanceModeName(m) + "'\nplot '" + csvPath(out, m) +
+              "' using 'time':'com_y' with lines lw 2 title 'measured', '' using 'time':'com_cmd_y' with lines title 'commanded'\n";
+    plot += "unset multiplot\n";
+    gnuplot(out, "com_lateral", "set terminal pngcairo size 900," + std::to_string(220 * modes.size() + 80) + " font ',9'\nset output '" +
+                                    (out / "com_lateral.png").string() + "'\n" + plot);
+    const BalanceMode tm = modes.back();
+    gnuplot(out, "step_timing",
+            "set title 'Step timing signals, " + std::string(balanceModeName(tm)) + " (paper Fig. 7)'\nset xlabel 'time [s]'\n"
+            "set ylabel 'time [s]'\nset yrange [0:0.3]\nset xrange [2:5]\nplot '" + csvPath(out, tm) +
+            "' using 'time':'time_to_exchange' with lines lw 2 title 'scheduled time to exchange', '' using 'time':'dt_s_min' "
+            "with lines title 'dt_smin', '' using 'time':(column('delay')*10) with impulses title 'delay (x10)'\n");
+  }
+  return metrics;
+}
+
+std::string pushSweepCli(const ExperimentCliOptions& o, const std::filesystem::path& out) {
+  std::ostringstream metrics;
+  EnvelopeOptions e;
+  e.engine = o.engine;
+  e.threads = o.threads;
+  if (o.has_balance) e.modes = {o.balance};
+  const Envelope env = pushEnvelope(o.sim, e);
+  writeFile(out / "envelope.json", envelopeJson(env));
+  const std::string md = envelopeMarkdown(env);
+  writeFile(out / "envelope.md", md);
+  std::printf("%s", md.c_str());
+  std::printf("%d runs, %.0f s wall\n", env.runs, env.wall_seconds);
+  // Data for the figure: one block per direction, one column per configuration.
+  std::vector<std::string> configs;
+  for (const EnvelopeCell& c : env.cells)
+    if (std::find(configs.begin(), configs.end(), c.configuration) == configs.end()) configs.push_back(c.configuration);
+  std::ostringstream dat;
+  for (const char* dir : {"support", "swing"}) {
+    dat << "phase";
+    for (const std::string& c : configs) dat << "," << c;
+    dat << "\n";
+    for (double ph : e.phases) {
+      dat << ph;
+      for (const std::string& c : configs) {
+        double v = 0.0;
+        for (const EnvelopeCell& cell : env.cells)
+          if (cell.configuration == c && cell.direction == dir && (c == "fixed" || cell.phase_s == ph)) v = cell.max_impulse_ns;
+        dat << "," << v;
+      }
+      dat << "\n";
+    }
+    dat << "\n\n";
+  }
+  writeFile(out / "envelope.csv", dat.str());
+  metrics << "{\"scenario\": \"push-sweep\", \"runs\": " << env.runs << ", \"wall_seconds\": " << num(env.wall_seconds)
+          << ", \"both_over_open\": " << num(env.mean("open") > 0 ? env.mean("both") / env.mean("open") : NAN) << "}\n";
+  if (o.figures) {
+    std::string plot = "set multiplot layout 1,2 title 'Largest lateral push survived (0.1 s at the torso CoM height)'\n"
+                       "set xlabel 'push phase after the support exchange [s]'\nset ylabel 'impulse [N s]'\nset yrange [0:*]\nset key bottom right\n";
+    int idx = 0;
+    for (const char* dir : {"support", "swing"}) {
+      plot += std::string("set title 'toward the ") + dir + " side'\nplot for [i=2:" + std::to_string(configs.size() + 1) + "] '" +
+              (out / "envelope.csv").string() + "' index " + std::to_string(idx++) + " using 1:i with linespoints lw 2\n";
+    }
+    plot += "unset multiplot\n";
+    gnuplot(out, "envelope", "set terminal pngcairo size 1000,450 font ',10'\nset output '" + (out / "envelope.png").string() +
+                                 "'\n" + plot);
+  }
+  return metrics.str();
+}
+
 }  // namespace
 
 bool isExperiment(const std::string& name) {
@@ -461,126 +600,10 @@ int runExperimentCli(const std::string& name, const ExperimentCliOptions& o) {
   if (!isExperiment(name)) throw std::invalid_argument("runExperimentCli: not an experiment: " + name);
   const fs::path out(o.out_dir);
   fs::create_directories(out);
-  std::ostringstream metrics;
-  if (name == "tilt-release") {
-    std::vector<BalanceMode> modes{BalanceMode::Open, BalanceMode::AngularVelocity};
-    if (o.has_balance) modes = {o.balance};
-    TiltReleaseOptions t;
-    t.engine = o.engine;
-    if (o.tilt > 0.0) t.tilt = o.tilt;
-    if (o.seconds > 0.0) t.seconds = o.seconds;
-    ClosedLoop loop(o.sim);
-    std::vector<TiltReleaseMetrics> ms;
-    for (BalanceMode m : modes) {
-      LoopResult r;
-      ms.push_back(tiltRelease(loop, m, t, &r));
-      writeTrace(csvPath(out, m), r);
-      if (o.tilt_search) ms.back().largest_recoverable_tilt_rad = largestRecoverableTilt(loop, m, t);
-      std::printf("tilt-release %-6s %s\n", balanceModeName(m), toJson(ms.back()).c_str());
-    }
-    const TiltReleaseMetrics& top = ms.back();  // avc when both ran
-    std::string j = toJson(top);
-    metrics << "{\"scenario\": \"tilt-release\", " << j.substr(1, j.size() - 2) << ", \"configurations\": {";
-    for (std::size_t i = 0; i < ms.size(); ++i)
-      metrics << (i ? ", " : "") << "\"" << balanceModeName(ms[i].balance) << "\": " << toJson(ms[i]);
-    metrics << "}}\n";
-    if (o.figures) {
-      std::string plot = "set title 'Tilt and release: torso roll rate (paper Fig. 6)'\nset xlabel 'time after release [s]'\n"
-                         "set ylabel 'roll rate [rad/s]'\nplot ";
-      for (std::size_t i = 0; i < modes.size(); ++i)
-        plot += std::string(i ? ", " : "") + "'" + csvPath(out, modes[i]) + "' using 'time':'roll_rate' with lines lw 2 title '" +
-                balanceModeName(modes[i]) + "'";
-      gnuplot(out, "roll_rate", plot + "\n");
-    }
-  } else if (name == "push-walk-on-spot") {
-    std::vector<BalanceMode> modes{BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
-                                   BalanceMode::Both};
-    if (o.has_balance) modes = {o.balance};
-    PushWalkOptions p;
-    p.engine = o.engine;
-    if (std::isfinite(o.impulse)) p.impulse = o.impulse;
-    if (o.seconds > 0.0) p.seconds = o.seconds;
-    ClosedLoop loop(o.sim);
-    std::vector<PushWalkMetrics> ms;
-    for (BalanceMode m : modes) {
-      LoopResult r;
-      ms.push_back(pushWalkOnSpot(loop, m, p, &r));
-      writeTrace(csvPath(out, m), r);
-      std::printf("push-walk-on-spot %-6s fell %d pace_recovery_time_s %s delays %zu\n", balanceModeName(m),
-                  ms.back().fell ? 1 : 0, num(ms.back().pace_recovery_time_s < 0 ? NAN : ms.back().pace_recovery_time_s).c_str(),
-                  ms.back().delays.size());
-    }
-    const PushWalkMetrics& top = ms.back();  // both when all ran
-    std::string j = toJson(top);
-    metrics << "{\"scenario\": \"push-walk-on-spot\", " << j.substr(1, j.size() - 2) << ", \"configurations\": {";
-    for (std::size_t i = 0; i < ms.size(); ++i)
-      metrics << (i ? ", " : "") << "\"" << balanceModeName(ms[i].balance) << "\": " << toJson(ms[i]);
-    metrics << "}}\n";
-    if (o.figures) {
-      std::string plot = "set multiplot layout " + std::to_string(modes.size()) + ",1 title 'Push while walking on the spot: lateral CoM (paper Fig. 8)'\n"
-                         "set ylabel 'y [m]'\nset yrange [-0.12:0.12]\n";
-      for (BalanceMode m : modes)
-        plot += std::string("set title '") + balanceModeName(m) + "'\nplot '" + csvPath(out, m) +
-                "' using 'time':'com_y' with lines lw 2 title 'measured', '' using 'time':'com_cmd_y' with lines title 'commanded'\n";
-      plot += "unset multiplot\n";
-      gnuplot(out, "com_lateral", "set terminal pngcairo size 900," + std::to_string(220 * modes.size() + 80) + " font ',9'\nset output '" +
-                                      (out / "com_lateral.png").string() + "'\n" + plot);
-      const BalanceMode tm = modes.back();
-      gnuplot(out, "step_timing",
-              "set title 'Step timing signals, " + std::string(balanceModeName(tm)) + " (paper Fig. 7)'\nset xlabel 'time [s]'\n"
-              "set ylabel 'time [s]'\nset yrange [0:0.3]\nset xrange [2:5]\nplot '" + csvPath(out, tm) +
-              "' using 'time':'time_to_exchange' with lines lw 2 title 'scheduled time to exchange', '' using 'time':'dt_s_min' "
-              "with lines title 'dt_smin', '' using 'time':(column('delay')*10) with impulses title 'delay (x10)'\n");
-    }
-  } else {  // push-sweep
-    EnvelopeOptions e;
-    e.engine = o.engine;
-    e.threads = o.threads;
-    if (o.has_balance) e.modes = {o.balance};
-    const Envelope env = pushEnvelope(o.sim, e);
-    writeFile(out / "envelope.json", envelopeJson(env));
-    const std::string md = envelopeMarkdown(env);
-    writeFile(out / "envelope.md", md);
-    std::printf("%s", md.c_str());
-    std::printf("%d runs, %.0f s wall\n", env.runs, env.wall_seconds);
-    // Data for the figure: one block per direction, one column per configuration.
-    std::vector<std::string> configs;
-    for (const EnvelopeCell& c : env.cells)
-      if (std::find(configs.begin(), configs.end(), c.configuration) == configs.end()) configs.push_back(c.configuration);
-    std::ostringstream dat;
-    for (const char* dir : {"support", "swing"}) {
-      dat << "phase";
-      for (const std::string& c : configs) dat << "," << c;
-      dat << "\n";
-      for (double ph : e.phases) {
-        dat << ph;
-        for (const std::string& c : configs) {
-          double v = 0.0;
-          for (const EnvelopeCell& cell : env.cells)
-            if (cell.configuration == c && cell.direction == dir && (c == "fixed" || cell.phase_s == ph)) v = cell.max_impulse_ns;
-          dat << "," << v;
-        }
-        dat << "\n";
-      }
-      dat << "\n\n";
-    }
-    writeFile(out / "envelope.csv", dat.str());
-    metrics << "{\"scenario\": \"push-sweep\", \"runs\": " << env.runs << ", \"wall_seconds\": " << num(env.wall_seconds)
-            << ", \"both_over_open\": " << num(env.mean("open") > 0 ? env.mean("both") / env.mean("open") : NAN) << "}\n";
-    if (o.figures) {
-      std::string plot = "set multiplot layout 1,2 title 'Largest lateral push survived (0.1 s at the torso CoM height)'\n"
-                         "set xlabel 'push phase after the support exchange [s]'\nset ylabel 'impulse [N s]'\nset yrange [0:*]\nset key bottom right\n";
-      int idx = 0;
-      for (const char* dir : {"support", "swing"}) {
-        plot += std::string("set title 'toward the ") + dir + " side'\nplot for [i=2:" + std::to_string(configs.size() + 1) + "] '" +
-                (out / "envelope.csv").string() + "' index " + std::to_string(idx++) + " using 1:i with linespoints lw 2\n";
-      }
-      plot += "unset multiplot\n";
-      gnuplot(out, "envelope", "set terminal pngcairo size 1000,450 font ',10'\nset output '" + (out / "envelope.png").string() +
-                                   "'\n" + plot);
-    }
-  }
-  writeFile(out / "metrics.json", metrics.str());
+  const std::string metrics = name == "tilt-release"        ? tiltReleaseCli(o, out)
+                              : name == "push-walk-on-spot" ? pushWalkCli(o, out)
+                                                            : pushSweepCli(o, out);
+  writeFile(out / "metrics.json", metrics);
   std::printf("  metrics: %s\n", (out / "metrics.json").string().c_str());
   return 0;
 }
