@@ -1,10 +1,10 @@
 // Scenario files of naowalk-sim: JSON or INI onto a Scenario (naowalk/sim/scenario.hpp), every key checked.
 #include "naowalk/sim/scenario.hpp"
 
+#include "property_tree_json.hpp"
 #include "scenario_detail.hpp"
 
 #include <boost/property_tree/ini_parser.hpp>
-#include <boost/property_tree/json_parser.hpp>
 #include <boost/property_tree/ptree.hpp>
 
 #include <algorithm>

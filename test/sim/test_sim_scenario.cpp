@@ -7,7 +7,8 @@
 #if NAOWALK_SIM_HAS_SERVER
 #include "naowalk/sim/scenario.hpp"
 
-#include <boost/property_tree/json_parser.hpp>
+#include "../../src/sim/property_tree_json.hpp"  // Boost's JSON parser without the placeholder message
+
 #include <boost/property_tree/ptree.hpp>
 
 #include <cmath>
