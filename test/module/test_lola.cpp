@@ -176,8 +176,7 @@ TEST_CASE(actuator_packets_are_786_and_777_bytes_and_round_trip) {
   c.sonar = {false, true};  // absent key keeps the previous value
   CHECK(decodeActuatorPacket(buf, nosonar, c) == DecodeError::None);
   CHECK_EQ(c.present, static_cast<std::uint16_t>(kAllActuatorKeysNoSonar));
-  CHECK(!c.sonar[0]);
-  CHECK(c.sonar[1]);
+  CHECK((c.sonar == std::array<bool, 2>{false, true}));
   CHECK(sameBits(c.l_eye, a.l_eye));
   CHECK_EQ(encodeActuatorPacket(a, buf, kActuatorPacketSize - 1, true), 0u);
 }
