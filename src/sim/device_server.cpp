@@ -222,7 +222,7 @@ bool SimDeviceServer::waitAnswer(double deadline) noexcept {
     const module::ReceiveStatus st = server_->receive(left, data, n);
     if (st == module::ReceiveStatus::Packet) return applyAnswer(data, n);
     if (st == module::ReceiveStatus::Closed || st == module::ReceiveStatus::Error) {
-      server_->closeClient();
+      dropClient();
       return false;
     }
     if (left <= 0.0) return false;
@@ -235,7 +235,7 @@ bool SimDeviceServer::ensureClient(double t) noexcept {
     if ((f.kind != FaultKind::Close && f.kind != FaultKind::Restart) || !active(f, t)) continue;
     if (t < f.time + 0.5 * robot_.parameters().control_period) {
       ++fault_counts_[static_cast<std::size_t>(f.kind)];
-      if (server_) server_->closeClient();
+      dropClient();
       if (f.kind == FaultKind::Restart) server_.reset();  // closes the listener, removes the socket file
     }
   }
@@ -254,8 +254,19 @@ bool SimDeviceServer::ensureClient(double t) noexcept {
   if (server_->connected()) return true;
   if (!ever_connected_) return false;  // nobody ever connected: the old behaviour (advance without a client)
   const bool ok = server_->accept(params_.lock_step ? params_.reconnect_timeout : 0.0);
-  if (ok) ++accepts_;
+  if (ok) {
+    ++accepts_;
+    ++reconnects_;  // ever_connected_: this one follows a lost connection
+  }
   return ok;
+}
+
+void SimDeviceServer::dropClient() noexcept {
+  // Every lost connection ends here, so each is counted once (a client that closed its end is seen as a failed
+  // read or write first).
+  if (!server_ || !server_->connected()) return;
+  server_->closeClient();
+  ++disconnects_;
 }
 
 void SimDeviceServer::setCommand(const MotorCommand& c) noexcept {
@@ -353,12 +364,12 @@ CycleOutcome SimDeviceServer::exchange() noexcept {
     if (truncated && k > static_cast<std::size_t>(truncate_bytes)) {
       // Only the first bytes go out; no answer can come (the module waits for the rest of the message).
       ++fault_counts_[static_cast<std::size_t>(FaultKind::Truncated)];
-      if (!server_->send(out_, static_cast<std::size_t>(truncate_bytes))) server_->closeClient();
+      if (!server_->send(out_, static_cast<std::size_t>(truncate_bytes))) dropClient();
       return out;
     }
     out.sent = k > 0 && server_->send(out_, k);  // one packet, one write (§5b checklist)
     sent_size = k;
-    if (!out.sent) server_->closeClient();
+    if (!out.sent) dropClient();
   }
 
   if (out.sent) {
@@ -376,14 +387,20 @@ CycleOutcome SimDeviceServer::exchange() noexcept {
         if (waitAnswer(d2)) ++answers_;
         else ++missed_;
       } else {
-        server_->closeClient();
+        dropClient();
       }
     }
   }
-  if (out.answered) ++answers_;
+  if (out.answered) {
+    ++answers_;
+    ++answered_cycles_;
+    gap_cycles_ = 0;
+  }
   if (!out.answered) {
     ++missed_;  // the previous command is held (command_ unchanged)
     if (!params_.lock_step && out.sent) ++late_;
+    if (gap_cycles_++ == 0) ++gaps_;
+    longest_gap_ = std::max(longest_gap_, gap_cycles_);
   }
 
   return out;

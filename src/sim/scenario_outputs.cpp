@@ -139,6 +139,12 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "  \"answers\": " << r.answers << ",\n";
   o << "  \"stale_answers\": " << r.stale_answers << ",\n";
   o << "  \"accepts\": " << r.accepts << ",\n";
+  // What the device side saw of its client (issue 15): lost connections, connections after a loss, and the
+  // stretches of missed answers (a client that exits and does not come back leaves one to the end of the run).
+  o << "  \"client_disconnects\": " << r.client_disconnects << ",\n";
+  o << "  \"client_reconnects\": " << r.client_reconnects << ",\n";
+  o << "  \"answer_gaps\": " << r.answer_gaps << ",\n";
+  o << "  \"longest_answer_gap_cycles\": " << r.longest_answer_gap << ",\n";
   o << "  \"module_status\": " << module::statusJson(r.module_status) << ",\n";
   o << "  \"log_records\": " << r.log_records << ",\n";
   o << "  \"control_lines\": " << r.control_lines << ",\n";

@@ -291,6 +291,25 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     }
     return st;
   };
+  // One line per change of the device's client, so a lost module is not only a silent stretch of missed answers.
+  std::uint64_t seen_disconnects = 0, seen_reconnects = 0;
+  auto reportClient = [&](double t) {
+    if (!server) return;
+    char when[48];
+    if (std::isfinite(t)) std::snprintf(when, sizeof(when), "at t = %.3f s", t);
+    else std::snprintf(when, sizeof(when), "during the warm-up");
+    const auto answered = static_cast<unsigned long long>(server->answeredCycles());
+    char line[160];
+    // A reconnect is accepted at the start of an exchange, a loss happens later in one: report in that order.
+    for (; seen_reconnects < server->reconnects(); ++seen_reconnects) {
+      std::snprintf(line, sizeof(line), "device client reconnected %s, %llu cycles answered so far", when, answered);
+      if (opt.device_messages) opt.device_messages(line);
+    }
+    for (; seen_disconnects < server->disconnects(); ++seen_disconnects) {
+      std::snprintf(line, sizeof(line), "device client disconnected %s, %llu cycles answered so far", when, answered);
+      if (opt.device_messages) opt.device_messages(line);
+    }
+  };
   auto exchangePacket = [&]() -> CycleOutcome {
     // Lock-step and in-process: the device is the clock and can wait for the module's log writer too, so a
     // log is complete however slow the writer's disk or CPU share (in real time the module drops and counts).
@@ -311,6 +330,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     const int max_warm = static_cast<int>(std::ceil(opt.warmup_timeout / T));
     for (int k = 0; k < max_warm; ++k) {
       exchangePacket();
+      reportClient(std::numeric_limits<double>::quiet_NaN());
       server->advance();
       if (k + 1 < warm) continue;
       if (!mod) break;
@@ -402,6 +422,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     // 2. The packet of this frame and its answer.
     CycleOutcome out;
     if (server) out = exchangePacket();
+    reportClient(t);
     TraceRow row;
     row.time = t;
     if (mod) {
@@ -534,6 +555,10 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     res.answers = server->answers();
     res.stale_answers = server->staleAnswers();
     res.accepts = server->accepts();
+    res.client_disconnects = server->disconnects();
+    res.client_reconnects = server->reconnects();
+    res.answer_gaps = server->answerGaps();
+    res.longest_answer_gap = server->longestAnswerGap();
   } else {
     res.cycles = opt.keep_trace ? res.trace.size() : static_cast<std::uint64_t>(std::lround(res.sim_seconds / T));
   }

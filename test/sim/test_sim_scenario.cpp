@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <string>
 #include <vector>
 
 using namespace naowalk;
@@ -242,6 +243,62 @@ TEST_CASE(scenario_files_parse_json_and_ini) {
   Scenario u = builtinScenario("stand");
   u.engine_overrides.emplace_back("avc.gian", 1.0);
   CHECK_THROWS_WITH(runScenario(u, options()), std::invalid_argument, "avc.gian");
+}
+
+TEST_CASE(the_device_side_reports_and_counts_a_lost_client) {
+  // Two `close` faults: the device drops the module at 1.0 s for 3 cycles and at 2.0 s for 5; the module
+  // reconnects after each. Every loss and every reconnect is one line with the scenario time; each stretch of
+  // missed answers is one gap in metrics.json.
+  Scenario s = builtinScenario("walk-on-spot");
+  s.seconds = 3.0;
+  for (const auto& [time, cycles] : {std::pair<double, int>{1.0, 3}, std::pair<double, int>{2.0, 5}}) {
+    FaultSpec f;
+    f.kind = FaultKind::Close;
+    f.time = time;
+    f.cycles = cycles;
+    s.faults.push_back(f);
+  }
+  RunOptions o = options();
+  std::vector<std::string> lines;
+  o.device_messages = [&lines](const std::string& m) { lines.push_back(m); };
+  const RunResult r = runScenario(s, o);
+  CHECK(!r.fell);
+  CHECK_EQ(r.missed_answers, 8u);  // the cycles without a client
+  CHECK_EQ(r.client_disconnects, 2u);
+  CHECK_EQ(r.client_reconnects, 2u);
+  CHECK_EQ(r.answer_gaps, 2u);
+  CHECK_EQ(r.longest_answer_gap, 5u);
+  const boost::property_tree::ptree m = metricsOf(r);
+  CHECK_EQ(m.get<int>("client_disconnects"), 2);
+  CHECK_EQ(m.get<int>("client_reconnects"), 2);
+  CHECK_EQ(m.get<int>("answer_gaps"), 2);
+  CHECK_EQ(m.get<int>("longest_answer_gap_cycles"), 5);
+
+  // Disconnected at the first faulty cycle, reconnected at the first cycle after the fault (T = 10 ms), with no
+  // cycle answered in between: the count at the reconnect includes that cycle, the new connection's first.
+  CHECK_EQ(lines.size(), 4u);
+  if (lines.size() == 4) {
+    const char* expected[] = {"disconnected at t = 1.000 s", "reconnected at t = 1.030 s",
+                              "disconnected at t = 2.000 s", "reconnected at t = 2.050 s"};
+    unsigned long long answered[4] = {0, 0, 0, 0};
+    for (int i = 0; i < 4; ++i) {
+      CHECK(lines[i].find(expected[i]) != std::string::npos);
+      const std::size_t at = lines[i].find(", ");
+      CHECK(at != std::string::npos && std::sscanf(lines[i].c_str() + at, ", %llu cycles answered", &answered[i]) == 1);
+    }
+    CHECK_EQ(answered[1], answered[0] + 1);
+    CHECK_EQ(answered[3], answered[2] + 1);
+    CHECK_GT(answered[2], answered[1] + 90);  // walking between the faults: about 97 cycles answered
+  }
+
+  // Without a fault: no line and no gap.
+  Scenario plain = builtinScenario("stand");
+  plain.seconds = 0.5;
+  lines.clear();
+  const RunResult q = runScenario(plain, o);
+  CHECK_EQ(q.client_disconnects, 0u);
+  CHECK_EQ(q.answer_gaps, 0u);
+  CHECK_EQ(lines.size(), 0u);
 }
 #endif  // without the module library there is no closed loop to test
 

@@ -182,6 +182,8 @@ int main(int argc, char** argv) {
     if (vm.count("control")) opt.control_path = vm["control"].as<std::string>();
     if (opt.external && opt.control_path.empty() && !sc.events.empty())
       std::fprintf(stderr, "naowalk-sim: --external without --control: the scenario's walk requests are not sent\n");
+    // The device side's view of its client, always: a lost module shows as a line, not only as missed answers.
+    opt.device_messages = [](const std::string& m) { std::fprintf(stderr, "\nnaowalk-sim: %s\n", m.c_str()); };
     if (vm.count("verbose"))
       opt.module_messages = [](const std::string& m) { std::fprintf(stderr, "\nnaowalk-module: %s\n", m.c_str()); };
 

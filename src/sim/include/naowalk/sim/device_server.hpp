@@ -173,6 +173,15 @@ class SimDeviceServer {
   std::uint64_t answers() const noexcept { return answers_; }             ///< answers that decoded (in time or stale)
   std::uint64_t staleAnswers() const noexcept { return stale_; }          ///< answers drained before a later packet
   std::uint64_t accepts() const noexcept { return accepts_; }             ///< client connections accepted
+  /// What the device side saw of its client: a lost connection (a `close`/`restart` fault, the client closing
+  /// its end, a failed write) and a connection accepted after one; and the stretches of consecutive cycles whose
+  /// answer was missed (a client that exits without coming back leaves one that lasts to the end of the run).
+  /// Cycles that send no packet on purpose (`skip`, `truncated`) neither start nor end a stretch.
+  std::uint64_t disconnects() const noexcept { return disconnects_; }
+  std::uint64_t reconnects() const noexcept { return reconnects_; }
+  std::uint64_t answeredCycles() const noexcept { return answered_cycles_; }  ///< cycles answered in time
+  std::uint64_t answerGaps() const noexcept { return gaps_; }                 ///< stretches of missed answers
+  std::uint64_t longestAnswerGap() const noexcept { return longest_gap_; }    ///< cycles of the longest stretch
 
  private:
   bool applyAnswer(const std::uint8_t* data, std::size_t n) noexcept;
@@ -181,6 +190,7 @@ class SimDeviceServer {
   bool corrupt(double t) noexcept;  // true: the packet carries non-finite markers
   bool waitAnswer(double deadline) noexcept;
   bool ensureClient(double t) noexcept;
+  void dropClient() noexcept;
 
   SimRobot& robot_;
   Parameters params_;
@@ -197,6 +207,8 @@ class SimDeviceServer {
   double fault_offset_ = 0.0;
   std::array<std::uint64_t, kFaultKindCount> fault_counts_{};
   std::uint64_t well_formed_ = 0, answers_ = 0, stale_ = 0, accepts_ = 0;
+  std::uint64_t disconnects_ = 0, reconnects_ = 0, answered_cycles_ = 0;
+  std::uint64_t gaps_ = 0, gap_cycles_ = 0, longest_gap_ = 0;  // gap_cycles_: the current stretch (0: none)
   bool ever_connected_ = false;
   double down_until_ = -1.0;  // scenario time before which a close/restart keeps the device without a client
   bool stuck_valid_ = false;

@@ -157,6 +157,9 @@ struct RunOptions {
   std::function<void(double, double)> progress;
   /// Messages of the in-process module (default: dropped; lock-step always trips its period-mismatch note).
   std::function<void(const std::string&)> module_messages;
+  /// One line each time the device's client disconnects or reconnects, with the scenario time and the cycles
+  /// answered so far (default: dropped; naowalk-sim prints them).
+  std::function<void(const std::string&)> device_messages;
   /// false: keep no trace rows (a long soak); the metrics that need the trace are then empty.
   bool keep_trace = true;
   /// Called with every trace row (also when keep_trace is false).
@@ -235,6 +238,10 @@ struct RunResult {
   std::uint64_t answers = 0;            ///< decoded answers (in time, or stale and drained)
   std::uint64_t stale_answers = 0;
   std::uint64_t accepts = 0;            ///< module connections accepted (1 + reconnects)
+  std::uint64_t client_disconnects = 0;   ///< connections the device lost (SimDeviceServer::disconnects)
+  std::uint64_t client_reconnects = 0;    ///< connections accepted after a lost one
+  std::uint64_t answer_gaps = 0;          ///< stretches of consecutive missed answers
+  std::uint64_t longest_answer_gap = 0;   ///< cycles of the longest stretch
   std::int64_t log_records = -1;        ///< records in RunOptions::log_path after the run (−1: no log)
   std::uint64_t control_lines = 0;      ///< control-endpoint lines answered (control_traffic_period > 0)
   std::uint64_t control_failures = 0;   ///< control requests without a reply
