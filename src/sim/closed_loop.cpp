@@ -21,7 +21,7 @@ double rollOf(const Eigen::Matrix3d& R) { return std::atan2(R(2, 1), R(2, 2)); }
 double pitchOf(const Eigen::Matrix3d& R) { return std::asin(std::clamp(-R(2, 0), -1.0, 1.0)); }
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
-// The module's conversion path (locomotion_module.cpp): raw LoLA fields → packet → SI frame.
+// The module's conversion path (prepare() in module_cycle.cpp): raw LoLA fields → packet → SI frame.
 SensorFrame frameFrom(const RawSensors& s, double time) noexcept {
   module::LolaSensorPacket p;
   fillSensorPacket(s, p);
