@@ -38,7 +38,7 @@ Eigen::Matrix3d rotY(double a) {
   return m;
 }
 
-/// Unit HipYawPitch axis: (0, 1/√2, −1/√2) left, (0, 1/√2, +1/√2) right (nao-facts §1.2).
+/// Unit HipYawPitch axis: (0, 1/√2, −1/√2) left, (0, 1/√2, +1/√2) right (src/sim/model/README.md §1.2).
 Eigen::Vector3d hypAxis(Side s) {
   return {0.0, nao::kInvSqrt2, s == Side::Left ? -nao::kInvSqrt2 : nao::kInvSqrt2};
 }

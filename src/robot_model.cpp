@@ -18,14 +18,14 @@ constexpr std::array<double, 3> kZero3{0.0, 0.0, 0.0};
 constexpr std::array<double, 6> kZero6{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 }  // namespace
 
-// nao-facts.md §1.1 (offsets), §1.2 (leg axes), URDF5 nao_arms.xacro (arm axes: ShoulderPitch y,
+// src/sim/model/README.md §1.1 (offsets), §1.2 (leg axes), URDF5 nao_arms.xacro (arm axes: ShoulderPitch y,
 // ShoulderRoll z, ElbowYaw x, ElbowRoll z, WristYaw x), §2.1 (mass, CoM, inertia about the CoM).
 const std::array<LinkInfo, kLinkCount> kLinks{{
     {"torso", "", Link::Torso, kFixed, kZero3, kNoAxis, 1.04956, {-0.00413, 0.0, 0.04342},
      {3.0836e-03, 2.8835e-03, 1.5924e-03, 1.431e-05, -3.302e-05, -2.708e-05}},
     {"Neck", "HeadYaw", Link::Torso, J(Joint::HeadYaw), {0.0, 0.0, kNeckOffsetZ}, kZ, 0.07842,
      {-1e-05, 0.0, -0.02742}, {1.6032e-05, 1.7039e-05, 5.5337e-06, 1.570e-09, 3.163e-09, -5.295e-08}},
-    // V6 head: mass and CoM from B-Human (UNCONFIRMED, nao-facts §2.2); inertia: the V5 URDF head's.
+    // V6 head: mass and CoM from B-Human (UNCONFIRMED, src/sim/model/README.md §2.2); inertia: the V5 URDF head's.
     {"Head", "HeadPitch", Link::Neck, J(Joint::HeadPitch), kZero3, kY, kHeadV6Mass,
      {0.00109, 0.00146, 0.05719},
      {9.5777e-04, 8.1684e-04, 9.8498e-04, 8.788e-06, 5.337e-06, -2.996e-05}},

@@ -14,7 +14,7 @@ constexpr const char* kNames[kJointCount] = {
     "RElbowYaw",     "RElbowRoll",    "RWristYaw",      "LHand",         "RHand",
 };
 
-// V6 limits [rad] (nao-facts.md §1.3: URDF5 radians; RKneePitch uses the V6 team value).
+// V6 limits [rad] (src/sim/model/README.md §1.3: URDF5 radians; RKneePitch uses the V6 team value).
 constexpr JointLimit kLimits[kJointCount] = {
     {-2.08567, 2.08567},     // HeadYaw
     {-0.671952, 0.514872},   // HeadPitch

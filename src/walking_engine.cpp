@@ -20,7 +20,8 @@ bool finite(double v) { return std::isfinite(v); }
 
 PreviewMpc::Parameters mpcParameters(const WalkingEngine::Parameters& p) {
   // The cycle time and CoM height are engine-level facts; the MPC gains are derived from them here, at
-  // start-up, so a 12 ms robot never runs 10 ms gains (anchors-and-style.md, lesson 2).
+  // start-up, so a 12 ms robot never runs 10 ms gains (gains derived for another period track the ZMP
+  // reference with the wrong timing).
   PreviewMpc::Parameters m = p.mpc;
   m.cycle_time = p.cycle_time;
   m.com_height = p.com_height;

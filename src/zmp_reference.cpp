@@ -10,7 +10,7 @@ ZmpReference::ZmpReference() : ZmpReference(Parameters{}) {}
 
 ZmpReference::ZmpReference(const Parameters& p) : p_(p) {
   // Limits: the Nao sole reaches ~0.039 m inward / 0.05 m outward, 0.10 m to the toe, 0.05 m to the heel
-  // (nao-facts.md §3.1); a reference outside the sole cannot be realised.
+  // (src/sim/model/README.md §3.1); a reference outside the sole cannot be realised.
   if (!(std::isfinite(p.lateral_inward_offset) && std::fabs(p.lateral_inward_offset) <= 0.04))
     throw std::invalid_argument("ZmpReference::Parameters::lateral_inward_offset must be in [-0.04, 0.04] m");
   if (!(std::isfinite(p.forward_offset) && p.forward_offset >= -0.05 && p.forward_offset <= 0.10))

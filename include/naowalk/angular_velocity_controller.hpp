@@ -44,7 +44,7 @@
 // |--------------|------|---------|--------------------------------------------------------------------|
 // | com_height   | m    | 0.255   | h, ω = √(g/h) of the capture point                                  |
 // | gravity      | m/s² | 9.81    | g                                                                  |
-// | outer_edge   | m    | 0.050   | support sole centre → outer edge (nao-facts §3.1: 50.0 mm)          |
+// | outer_edge   | m    | 0.050   | support sole centre → outer edge (src/sim/model/README.md §3.1: 50.0 mm) |
 // | inner_reach  | m    | 0.150   | how far inward the CoM / capture point may go: nominal foot         |
 // |              |      |         | separation 0.10 m + the other sole's outer edge 0.05 m              |
 // | max_velocity | m/s  | 1.0     | |u̇| limit (an order above nominal ≈ 0.1 m/s)                       |

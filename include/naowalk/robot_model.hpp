@@ -5,22 +5,44 @@
 // The leg IK (leg_kinematics.hpp), the MuJoCo model writer and the state estimator all read their
 // numbers from here, so the simulated robot and the controller's model cannot drift apart.
 //
-// Source of every number: /work/shared/reference/nao-facts.md (§0 frames, §1.1–1.2 offsets and axes,
-// §2.1–2.2 masses, §3.1–3.2 sole and FSRs). Units: m, kg, kg·m², rad.
+// Sources. The numbers are facts of the real robot, collected with their public sources in the model
+// fact sheet src/sim/model/README.md (cited below as "model facts §N"; §0 frames, §1.1–1.2 offsets and
+// axes, §2.1–2.2 masses, §3.1–3.2 sole and FSRs). The table below names, for each constant of this
+// header, its original public source, because the header is installed without the sheet. Short keys
+// (ALD-…, URDF5, BH-…) are those of the sheet's Sources table, which gives the URL or the repository
+// and commit; URDF5 = the Aldebaran-generated V5 URDF in github.com/ros-naoqi/nao_robot. Units: m, kg,
+// kg·m², rad.
+//
+// | constant(s)                               | value                     | source (model facts)                          |
+// |-------------------------------------------|---------------------------|-----------------------------------------------|
+// | kNeckOffsetZ                              | 0.1265 m                  | §1.1 Aldebaran "H25 Links V3.3" (ALD-L33), ros-naoqi V5 URDF (URDF5) |
+// | kShoulderOffsetY / Z                      | 0.098 / 0.100 m           | §1.1 ALD-L33, URDF5                           |
+// | kUpperArmLength, kElbowOffsetY            | 0.105, 0.015 m            | §1.1 ALD-L33, URDF5                           |
+// | kLowerArmLength, kHandOffsetX / Z         | 0.05595, 0.05775 / 0.01231 m | §1.1 ALD-L33, URDF5                        |
+// | kHipOffsetY / Z                           | 0.050 / 0.085 m           | §1.1 ALD-L33, URDF5 (B-Human, NaoTH, rUNSWift agree) |
+// | kThighLength, kTibiaLength                | 0.100, 0.1029 m           | §1.1 ALD-L33, URDF5                           |
+// | kFootHeight                               | 0.04519 m (URDF: 0.04511) | §1.1 ALD-L33; NaoTH "checked for V6"; B-Human, HULKs |
+// | HipYawPitch axes, one shared motor        | (0, 1/√2, ∓1/√2)          | §1.2 URDF5; Aldebaran "Body parts" (ALD-BP)   |
+// | kLinks mass, CoM, inertia about the CoM   | V5 URDF values            | §2.1 URDF5 (B-Human's V6 model agrees, BH-SIM) |
+// | kHeadV6Mass (UNCONFIRMED)                 | 0.65973 kg                | §2.2 B-Human V6 SimRobot model (BH-SIM)       |
+// | kHeadV5Mass                               | 0.60533 kg                | §2.2 URDF5                                    |
+// | kSole toe / heel (UNCONFIRMED, ±5 mm)     | 0.10 / 0.05 m             | §3.1 B-Human, HULKs, Nao Devils robot dimensions |
+// | kSole outer / inner                       | 0.050 / 0.039 m           | §3.1 B-Human, HULKs (two teams agree)         |
+// | kFsrPositions                             | see the array             | §3.2 Aldebaran "FSR" page (ALD-FSR14), URDF5  |
 //
 // Frames. The torso frame (x forward, y left, z up) has its origin 126.5 mm below HeadYaw, on the
-// body mid-plane (nao-facts §0). Every link frame is the frame of the joint that moves the link; at
+// body mid-plane (model facts §0). Every link frame is the frame of the joint that moves the link; at
 // the zero pose (straight legs, arms pointing forward) all link frames have the torso orientation
-// (Aldebaran's convention, nao-facts §0). The sole frame sits kFootHeight below AnkleRoll, with the
+// (Aldebaran's convention, model facts §0). The sole frame sits kFootHeight below AnkleRoll, with the
 // AnkleRoll orientation.
 //
-// HipYawPitch. LHipYawPitch and RHipYawPitch are one physical motor (LoLA index 7, nao-facts §1.2);
+// HipYawPitch. LHipYawPitch and RHipYawPitch are one physical motor (LoLA index 7, model facts §1.2);
 // the model drives both pelvis links with q[Joint::LHipYawPitch]. Their axes are mirrored,
 // (0, +1/√2, −1/√2) left and (0, +1/√2, +1/√2) right, so one angle moves both legs symmetrically.
 //
-// Mass table. V5 Aldebaran-generated URDF values (nao-facts §2.1): mass, CoM in the link frame and
+// Mass table. V5 Aldebaran-generated URDF values (model facts §2.1): mass, CoM in the link frame and
 // inertia tensor ABOUT THE CoM in link-frame axes (URDF / MuJoCo `fullinertia` convention), except
-// the head, which carries the V6 value (B-Human, nao-facts §2.2) — see kHeadV6Mass below.
+// the head, which carries the V6 value (B-Human, model facts §2.2) — see kHeadV6Mass below.
 #pragma once
 
 #include "naowalk/types.hpp"
@@ -35,7 +57,7 @@ namespace naowalk {
 
 namespace nao {
 
-// ---- Link offsets [m] (nao-facts §1.1; identical for V3.3 … V6) ----
+// ---- Link offsets [m] (model facts §1.1; identical for V3.3 … V6) ----
 inline constexpr double kNeckOffsetZ = 0.1265;      ///< torso → HeadYaw (+z)
 inline constexpr double kShoulderOffsetY = 0.098;   ///< torso → ShoulderPitch (±y)
 inline constexpr double kShoulderOffsetZ = 0.100;   ///< torso → ShoulderPitch (+z)
@@ -56,14 +78,14 @@ inline constexpr double kInvSqrt2 = 0.70710678118654752440;
 /// Height of the torso origin above the soles at the zero pose (straight legs): 0.33309 m.
 inline constexpr double kZeroPoseTorsoHeight = kHipOffsetZ + kThighLength + kTibiaLength + kFootHeight;
 
-// ---- Head mass variants (nao-facts §2.2) ----
+// ---- Head mass variants (model facts §2.2) ----
 /// V6 head [kg] as used in the table: B-Human's V6 model (0.65973 kg; their other file says 0.65937).
 /// UNCONFIRMED: one team's value, no Aldebaran V6 masses page retrieved. The V6 head inertia is not
 /// published at all; the table keeps the V5 head's inertia about the CoM.
 inline constexpr double kHeadV6Mass = 0.65973;
 inline constexpr double kHeadV5Mass = 0.60533;  ///< V5 head [kg] (URDF5), CoM (−1.12, 0, 52.58) mm
 
-// ---- Sole outline (nao-facts §3.1), relative to the sole point, in the sole frame ----
+// ---- Sole outline (model facts §3.1), relative to the sole point, in the sole frame ----
 /// Extents of the sole rectangle from the sole point [m]. The table values (toe 0.10, heel 0.05,
 /// outer 0.050, inner 0.039) are the two-team consensus; toe and heel are UNCONFIRMED (±5 mm spread).
 struct SoleGeometry {
@@ -83,7 +105,7 @@ constexpr SoleRect soleRect(Side side) {
                             : SoleRect{-kSole.heel, kSole.toe, -kSole.outer, kSole.inner};
 }
 
-// ---- FSR positions (nao-facts §3.2, Aldebaran values; NOT the exact mirror for the right rear pair) ----
+// ---- FSR positions (model facts §3.2, Aldebaran values; NOT the exact mirror for the right rear pair) ----
 /// Position of one FSR in its foot's sole frame [m] (in the AnkleRoll frame: same x, y, z = −kFootHeight).
 struct FsrPosition {
   double x, y;
@@ -152,7 +174,7 @@ struct LinkInfo {
 };
 
 namespace nao {
-/// The model table, indexed by Link (nao-facts §1.1, §1.2, §2.1; head = V6, see kHeadV6Mass).
+/// The model table, indexed by Link (model facts §1.1, §1.2, §2.1; head = V6, see kHeadV6Mass).
 extern const std::array<LinkInfo, kLinkCount> kLinks;
 
 /// Sum of kLinks masses [kg] (V5 table with the V6 head: 5.35961 kg).

@@ -60,7 +60,7 @@
 // | still_accel            | m/s²   | 0.3     | ||a| − g| below this counts as still                         |
 // | init_cycles            | –      | 3       | consecutive resting frames averaged to initialise the tilt, 1 … 50 |
 // | init_timeout_cycles    | –      | 100     | after this many frames, initialise from any frame within accel_gate |
-// | max_gyro               | rad/s  | 8.7     | valid gyro range per axis (≈ 500 °/s, nao-facts §4)          |
+// | max_gyro               | rad/s  | 8.7     | valid gyro range per axis (≈ 500 °/s, src/sim/model/README.md §4) |
 // | max_accel              | m/s²   | 40      | valid accelerometer range per axis (2 g sensor, margin)      |
 // | max_fsr                | N      | 60      | valid FSR range [−fsr_tolerance, max_fsr] (25 N rated)       |
 // | fsr_tolerance          | N      | 2       | negative FSR readings down to −fsr_tolerance are valid (0)   |

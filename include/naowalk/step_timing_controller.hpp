@@ -50,7 +50,7 @@
 // | gravity          | m/s²  | 9.81    | g                                                                    |
 // | target_energy    | m²/s² | −0.037  | E_t relative to the next pendulum origin; NOTES §3 value for the MPC |
 // |                  |       |         | gait with S = 0.10 m. Replace by TargetEnergyCalibrator's result.   |
-// | outer_edge       | m     | 0.050   | d_out, pivot → outer sole edge (nao-facts §3.1: 50.0 mm)             |
+// | outer_edge       | m     | 0.050   | d_out, pivot → outer sole edge (src/sim/model/README.md §3.1: 50.0 mm) |
 // | halfway_fraction | –     | 0.45    | share of the distance to the next origin the CoM must have covered   |
 // | touchdown_window | s     | 0.10    | a loaded swing foot this close to the exchange stops delays (0: off) |
 // | max_total_delay  | s     | 0.50    | cap on the delays added to one step; afterwards the step goes        |

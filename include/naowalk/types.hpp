@@ -15,7 +15,7 @@ namespace naowalk {
 
 inline constexpr double kGravity = 9.81;  ///< m/s², as in the paper and NOTES.md
 
-/// The 25 Nao joints, in LoLA array order (nao-facts.md §5b). Index 7 is the single physical
+/// The 25 Nao joints, in LoLA array order (src/module/README.md). Index 7 is the single physical
 /// HipYawPitch motor shared by both legs; there is no separate RHipYawPitch entry.
 enum class Joint : std::uint8_t {
   HeadYaw = 0,
@@ -55,7 +55,7 @@ constexpr std::size_t index(Joint j) { return static_cast<std::size_t>(j); }
 /// Nao name of a joint ("HeadYaw", ..., "RHand"); the LoLA/NAOqi spelling.
 const char* jointName(Joint j);
 
-/// Joint position limits [rad] (hands: 0..1), V6 values from nao-facts.md §1.3.
+/// Joint position limits [rad] (hands: 0..1), V6 values from src/sim/model/README.md §1.3.
 struct JointLimit {
   double min;
   double max;

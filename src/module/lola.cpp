@@ -22,7 +22,7 @@ constexpr KeyName key(const char (&s)[N]) {
   return {s, static_cast<std::uint32_t>(N - 1)};
 }
 
-// Sensor keys in the order a real robot sends them (nao-facts.md §5b); the index is the `seen` bit.
+// Sensor keys in the order a real robot sends them (src/module/README.md); the index is the `seen` bit.
 enum SensorKeyIndex : unsigned {
   kSRobotConfig, kSAccelerometer, kSAngles, kSBattery, kSCurrent, kSFsr, kSGyroscope,
   kSPosition, kSSonar, kSStiffness, kSTemperature, kSTouch, kSStatus, kSensorKeyCount

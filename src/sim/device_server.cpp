@@ -127,7 +127,7 @@ SimDeviceServer::SimDeviceServer(SimRobot& robot, const std::string& socket_path
       params_(p),
       path_(checkedPath(p, socket_path)),
       server_(std::make_unique<module::DeviceServer>(socket_path)) {
-  // Plausible idle values for what the simulation does not model (nao-facts §5b checklist): joints warm,
+  // Plausible idle values for what the simulation does not model (src/module/README.md "Stand-in checklist"): joints warm,
   // battery full, nothing touched, all statuses normal.
   packet_.temperature.fill(30.0f);
   setCommand(initial);

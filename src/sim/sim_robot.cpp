@@ -69,7 +69,7 @@ const ServoGroup& groupOf(const SimParameters& p, Joint j) {
   return p.leg_pitch;
 }
 
-// FSR positions in the sole frame [m] (nao-facts §3.2): FL, FR, RL, RR per foot.
+// FSR positions in the sole frame [m] (src/sim/model/README.md §3.2): FL, FR, RL, RR per foot.
 constexpr double kFsr[2][4][2] = {
     {{0.07025, 0.0299}, {0.07025, -0.0231}, {-0.03025, 0.0299}, {-0.02965, -0.0191}},
     {{0.07025, 0.0231}, {0.07025, -0.0299}, {-0.03025, 0.0191}, {-0.02965, -0.0299}},
@@ -446,7 +446,7 @@ void SimRobot::sample(RawSensors& s) noexcept {
   const Eigen::Matrix3d R = poseFrom(d->xpos + 3 * torso_body_, d->xmat + 9 * torso_body_).linear();
   for (int k = 0; k < 3; ++k) {
     // MuJoCo's accelerometer measures proper acceleration (+g up at rest); LoLA reports the
-    // gravity direction (z ≈ −9.81 upright, nao-facts §4), i.e. its negative.
+    // gravity direction (z ≈ −9.81 upright, src/sim/model/README.md §4), i.e. its negative.
     s.accelerometer[k] = static_cast<float>(-d->sensordata[accel_adr_ + k] + gauss(params_.accelerometer_noise));
     s.gyroscope[k] = static_cast<float>(d->sensordata[gyro_adr_ + k] + gauss(params_.gyro_noise));
   }

@@ -21,7 +21,7 @@ double yaw(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.l
 
 TEST_CASE(mass_and_standing_com) {
   SimRobot robot(SimParameters().noiseless());
-  // URDF5 link sums with the V6 head (nao-facts §2.2: 5.305 kg V5 − 0.60533 + 0.65973 = 5.360 kg).
+  // URDF5 link sums with the V6 head (src/sim/model/README.md §2.2: 5.305 kg V5 − 0.60533 + 0.65973 = 5.360 kg).
   CHECK_NEAR(robot.totalMass(), 5.35975, 1e-5);
   const GroundTruth t = robot.truth();
   std::printf("model mass %.5f kg, standing CoM (%.4f, %.4f, %.4f) m\n", robot.totalMass(), t.com.x(),
@@ -76,7 +76,7 @@ TEST_CASE(imu_reports_raw_lola_conventions) {
   CHECK_NEAR(s.angles[0], 0.0, 0.01);
   CHECK_NEAR(s.angles[1], 0.0, 0.01);
   // Lean forward 0.1 rad at the ankles (soles flat, shanks tilt forward): AngleY > 0 and
-  // accelerometer x ≈ +g·sin(pitch) (nao-facts §4).
+  // accelerometer x ≈ +g·sin(pitch) (src/sim/model/README.md §4).
   JointArray lean = defaultStandingPose();
   lean[index(Joint::LAnklePitch)] -= 0.1;
   lean[index(Joint::RAnklePitch)] -= 0.1;
@@ -139,7 +139,7 @@ TEST_CASE(hip_yaw_pitch_is_one_motor) {
 }
 
 TEST_CASE(kinematic_frames_match_nao_dimensions) {
-  // Zero pose, no settling: the sole sites sit exactly at the documented offsets (nao-facts §1.1).
+  // Zero pose, no settling: the sole sites sit exactly at the documented offsets (src/sim/model/README.md §1.1).
   SimParameters p = SimParameters().noiseless();
   p.settle_time = 0.0;
   SimRobot robot(p);

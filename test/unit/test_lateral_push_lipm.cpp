@@ -31,7 +31,7 @@ namespace {
 
 constexpr double kT = 0.01;
 constexpr double kH = 0.255;
-constexpr double kMass = 5.3;         // kg, Nao (nao-facts §2.2: 5.18–5.36 kg)
+constexpr double kMass = 5.3;         // kg, Nao (src/sim/model/README.md §2.2: 5.18–5.36 kg)
 constexpr double kFootY = 0.05;       // feet 0.1 m apart
 constexpr double kOuter = 0.050;      // sole outer edge from the foot centre
 constexpr double kInner = 0.039;      // sole inner edge

@@ -118,7 +118,7 @@ TEST_CASE(fk_hand_computed_knee_and_hip_yaw_pitch) {
     CHECK_NEAR(t.translation().y(), sign(s) * (0.05 + L * (1 - std::cos(h)) / 2), 1e-12);
     CHECK_NEAR(t.translation().z(), -0.085 - L * (1 + std::cos(h)) / 2, 1e-12);
   }
-  // A positive hip roll swings the left foot outward (+y) (nao-facts §1.3).
+  // A positive hip roll swings the left foot outward (+y) (src/sim/model/README.md §1.3).
   LegAngles c;
   c.hip_roll = 0.3;
   CHECK_NEAR(lk.forward(Side::Left, c).translation().y(), 0.05 + L * std::sin(0.3), 1e-12);

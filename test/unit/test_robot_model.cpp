@@ -71,8 +71,8 @@ TEST_CASE(total_mass_v5_table_with_v6_head) {
   for (std::size_t i = 0; i < kLinkCount; ++i) sum += linkInfo(static_cast<Link>(i)).mass;
   CHECK_NEAR(totalMass(), sum, 1e-15);
   std::printf("    total mass %.5f kg\n", totalMass());
-  CHECK_NEAR(totalMass(), 5.36, 0.005);  // nao-facts §2.2: V6 (B-Human model) 5.360 kg
-  // With the V5 head it must reproduce the URDF5 link sum, 5.305 kg (nao-facts §2.2).
+  CHECK_NEAR(totalMass(), 5.36, 0.005);  // src/sim/model/README.md §2.2: V6 (B-Human model) 5.360 kg
+  // With the V5 head it must reproduce the URDF5 link sum, 5.305 kg (src/sim/model/README.md §2.2).
   CHECK_NEAR(totalMass() - nao::kHeadV6Mass + nao::kHeadV5Mass, 5.305, 0.001);
   // The massless frames carry nothing.
   for (std::size_t i = kMassLinkCount; i < kLinkCount; ++i)
@@ -264,7 +264,7 @@ TEST_CASE(sole_outline_and_fsrs) {
     CHECK_GT(f[0].y, f[1].y);
     CHECK_GT(f[2].y, f[3].y);
   }
-  // Aldebaran's right rear pair is not the exact mirror of the left one (nao-facts §3.2).
+  // Aldebaran's right rear pair is not the exact mirror of the left one (src/sim/model/README.md §3.2).
   CHECK_EQ(nao::kFsrPositions[6].x, -0.03025);
   CHECK_EQ(nao::kFsrPositions[6].y, 0.0191);
 }

@@ -105,7 +105,7 @@ int record(const std::string& out, const std::string& scenario_name, ModuleConfi
                                                   : 0.0;
       sensors.angles[0] = static_cast<float>(roll);
       sensors.gyroscope[0] = static_cast<float>(rate);
-      // Raw LoLA accelerometer = the gravity direction in the torso frame (nao-facts.md §4).
+      // Raw LoLA accelerometer = the gravity direction in the torso frame (src/sim/model/README.md §4).
       sensors.accelerometer = {0.0f, static_cast<float>(-kGravity * std::sin(roll)),
                                static_cast<float>(-kGravity * std::cos(roll))};
     }

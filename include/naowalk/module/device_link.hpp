@@ -1,4 +1,4 @@
-// DeviceLink / DeviceServer — the two ends of the LoLA device socket (nao-facts.md §5b "Transport").
+// DeviceLink / DeviceServer — the two ends of the LoLA device socket (src/module/README.md "Transport and timing").
 //
 // LoLA is a UNIX *stream* socket server at /tmp/robocup with one client; it pushes one sensor packet per
 // cycle and expects one actuator packet back. A stream has no message boundaries, so both ends frame

@@ -1,7 +1,7 @@
 // LocomotionModule — the 100 Hz robot-side process core (DESIGN.md "The module", issue 4).
 //
 // The device server owns the clock: every sensor packet that arrives is answered with exactly one actuator
-// packet (nao-facts.md §5b "Pattern", "Late/missing actuator packet"). One cycle is
+// packet (src/module/README.md "Transport and timing": Pattern, Late/missing actuator packet). One cycle is
 //
 //   decode (lola.hpp) → lifecycle → ModuleEngine::step → validate → encode → single write
 //

@@ -1,7 +1,7 @@
 // naowalk::module — the LoLA wire protocol (NAO V6, NAOqi 2.8) and the ONE place where LoLA's
 // conventions are converted to the library's SI `SensorFrame` / `MotorCommand` and back.
 //
-// Wire format (nao-facts.md §5b): one MessagePack map per packet, string keys → arrays.
+// Wire format (src/module/README.md): one MessagePack map per packet, string keys → arrays.
 //
 // Sensor packet (LoLA → client), 13 keys, encoded in the order observed on a real robot:
 //   | key           | length | encoding we write            | content                                      |
@@ -40,7 +40,7 @@
 // Conversions (toSensorFrame / toSensorPacket / toActuatorPacket / toMotorCommand):
 //   | quantity      | LoLA                           | library (SensorFrame / MotorCommand)        |
 //   |---------------|--------------------------------|---------------------------------------------|
-//   | accelerometer | gravity direction, z ≈ −9.81   | proper acceleration, z ≈ +9.81: SI = −raw on all three axes (B-Human, HULKs; nao-facts.md §4) |
+//   | accelerometer | gravity direction, z ≈ −9.81   | proper acceleration, z ≈ +9.81: SI = −raw on all three axes (B-Human, HULKs; src/sim/model/README.md §4) |
 //   | FSR           | kg, 8 values                   | N = kg × kGravity (9.81), same order (§3.3) |
 //   | joints        | 25, LoLA order                 | the same 25, same order (Joint enum)        |
 //   | HipYawPitch   | one entry, index 7             | index 7 = Joint::LHipYawPitch, the one shared motor; there is no RHipYawPitch anywhere |
@@ -66,15 +66,15 @@ constexpr std::size_t kActuatorPacketSizeNoSonar = 777;
 /// Longest RobotConfig entry we store (each entry is NUL-terminated in a char[24]).
 constexpr std::size_t kRobotConfigStringMax = 23;
 
-/// Per-axis factor raw LoLA accelerometer → proper acceleration (nao-facts.md §4).
+/// Per-axis factor raw LoLA accelerometer → proper acceleration (src/sim/model/README.md §4).
 constexpr std::array<double, 3> kAccelerometerSign{-1.0, -1.0, -1.0};
-/// Per-axis factor raw LoLA gyroscope → torso-frame angular velocity (nao-facts.md §4).
+/// Per-axis factor raw LoLA gyroscope → torso-frame angular velocity (src/sim/model/README.md §4).
 constexpr std::array<double, 3> kGyroSign{1.0, 1.0, 1.0};
-/// FSR kg → N (nao-facts.md §3.3: LoLA reports kilograms).
+/// FSR kg → N (src/sim/model/README.md §3.3: LoLA reports kilograms).
 constexpr double kFsrNewtonPerKg = kGravity;
 
 /// Raw sensor packet: LoLA values, units and order. Defaults are a plausible idle robot
-/// (nao-facts.md §5b checklist) standing upright, so a default packet encodes to 896 bytes.
+/// (src/module/README.md "Stand-in checklist") standing upright, so a default packet encodes to 896 bytes.
 struct LolaSensorPacket {
   std::array<float, 3> accelerometer{0.0f, 0.0f, -9.81f};  ///< m/s², raw sign (gravity direction)
   std::array<float, 2> angles{};                            ///< AngleX, AngleY [rad]
@@ -110,7 +110,7 @@ enum ActuatorKey : std::uint16_t {
   kAllActuatorKeysNoSonar = kAllActuatorKeys & ~(1u << 10),
 };
 
-/// Raw actuator packet: LoLA values and order (LED orders as in nao-facts.md §5b).
+/// Raw actuator packet: LoLA values and order (LED orders as in src/module/README.md).
 struct LolaActuatorPacket {
   std::array<float, 25> position{};   ///< rad (hands 0..1)
   std::array<float, 25> stiffness{};  ///< 0..1

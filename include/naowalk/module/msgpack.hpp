@@ -1,7 +1,7 @@
 // naowalk::module — a small MessagePack reader/writer of our own, sized for LoLA packets.
 //
 // Why our own: LoLA packets are a fixed, shallow shape (one map of string keys → arrays of numbers
-// or strings, nao-facts.md §5b), they arrive every 12 ms on the real-time path, and they come from a
+// or strings, src/module/README.md), they arrive every 12 ms on the real-time path, and they come from a
 // socket, i.e. they are untrusted. A general library allocates, throws, or recurses; this code does
 // none of that. Every read is bounds-checked against the caller's buffer, never reads past it, never
 // recurses, and reports a typed `DecodeError` instead of crashing on any input.

@@ -1,11 +1,12 @@
 <!--
   naowalk simulated Nao H25 V6 (MuJoCo 2.2 schema). Written for this project from published numbers only;
-  every number is from /work/shared/reference/nao-facts.md (section in brackets).
+  every number is from the model fact sheet src/sim/model/README.md (beside this file; section in
+  brackets), which names the public source of each.
 
   Frames: each body frame is the frame of the joint that moves it (URDF link frame; all joint frames
   have the torso orientation at the zero pose [0]). Names: bodies = URDF link names, joints = LoLA
   joint names (plus RHipYawPitch, the second half of the shared hip motor), actuators = LoLA joint
-  names in LoLA order (actuator i drives LoLA index i) [5b].
+  names in LoLA order (actuator i drives LoLA index i) (src/module/README.md, "Joint order").
   Link offsets [1.1], axes [1.2], V6 ranges [1.3] (RKneePitch: V6 value), masses / CoM / inertia about
   the CoM [2.1] (URDF5; `fullinertia` = ixx iyy izz ixy ixz iyz, about the CoM as MuJoCo expects),
   V6 head mass and CoM [2.2] with the V5 head tensor scaled by the mass ratio 0.65973/0.60533.

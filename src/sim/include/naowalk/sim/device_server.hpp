@@ -1,4 +1,4 @@
-// naowalk::sim::SimDeviceServer — the simulated Nao behind the LoLA device socket (nao-facts.md §5b).
+// naowalk::sim::SimDeviceServer — the simulated Nao behind the LoLA device socket (src/module/README.md).
 //
 // The server is the device end of a UNIX stream socket (module::DeviceServer, one client). One cycle():
 //

@@ -35,9 +35,9 @@
 // | robot.fall_tilt              | rad       | 0.8       | ground truth "fallen": torso z-axis tilted more than this (≈ 46°), or any non-sole geom touches the floor |
 //
 // Servo groups (kp, kd, torque_max, damping, armature, frictionloss). torque_max = URDF5 effort limits
-// (nao-facts §6); kp 80 on the legs because soft gains (kp ≈ 21) let a fixed pose creep after a rock
-// and kp 40–100 holds (mujoco-2.2-on-debian.md); kd + damping give ζ ≈ 0.16 on the loaded knee, friction
-// loss and the contacts damp the rest.
+// (src/sim/model/README.md §6); kp 80 on the legs because soft gains (kp ≈ 21) let a fixed pose creep
+// after a rock and kp 40–100 holds (observed with this model, src/sim/model/README.md "Choices of this
+// project"); kd + damping give ζ ≈ 0.16 on the loaded knee, friction loss and the contacts damp the rest.
 //
 // | group      | joints                              | kp | kd   | torque_max | damping | armature | frictionloss |
 // |------------|-------------------------------------|----|------|------------|---------|----------|--------------|

@@ -12,7 +12,7 @@
 //   it drives the servos from period n + 1 + (delay_cycles − 1 − sensor_delay_cycles) on, and the sample
 //   taken at the end of a period is reported sensor_delay_cycles frames later.
 //
-// Sensors (RawSensors) are what LoLA reports (nao-facts §4, §5b): accelerometer = gravity direction
+// Sensors (RawSensors) are what LoLA reports (src/sim/model/README.md §4, src/module/README.md): accelerometer = gravity direction
 // (z ≈ −9.81 upright; the negated proper acceleration at the IMU accelerometer position), gyroscope in
 // rad/s about the torso axes (right-handed, V6), Angles = [AngleX roll, AngleY pitch] of the torso,
 // FSR in kg in LoLA order, joint encoders (quantised) and the stiffness in force. Virtual FSRs: the sole
@@ -43,7 +43,7 @@ struct mjData_;
 
 namespace naowalk::sim {
 
-/// Raw LoLA conventions and units (nao-facts §5b); the device server copies these into packets.
+/// Raw LoLA conventions and units (src/module/README.md); the device server copies these into packets.
 struct RawSensors {
   std::array<float, 3> accelerometer{};  ///< m/s², gravity direction: z ≈ −9.81 upright
   std::array<float, 3> gyroscope{};      ///< rad/s about torso x, y, z
