@@ -62,3 +62,13 @@ add_test(NAME install_consumer
     --build-options -DCMAKE_PREFIX_PATH=${install_prefix} -DCMAKE_BUILD_TYPE=Release
     --test-command consumer)
 set_tests_properties(install_consumer PROPERTIES LABELS unit FIXTURES_REQUIRED installed)
+
+# The repository stands alone: no tracked file names a path of a build or developer machine or a folder
+# beside the repository (test/repo/check-machine-paths.sh); the selftest plants such paths in a scratch
+# tree and checks each is reported with its file:line and nothing legitimate is.
+add_test(NAME repo_no_machine_paths
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/check-machine-paths.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME repo_no_machine_paths_selftest
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/check-machine-paths-selftest.sh
+    ${CMAKE_CURRENT_BINARY_DIR}/machine-paths-selftest)
+set_tests_properties(repo_no_machine_paths repo_no_machine_paths_selftest PROPERTIES LABELS unit)
