@@ -10,10 +10,12 @@ cd "$(dirname "$0")/.."
 tools/install-deps.sh
 build=${NAOWALK_BUILD_DIR:-build}
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j"$(nproc)"
+# Only what the main job runs: naowalk-sim and the libraries it links (not the tests or the other tools),
+# so a first run on a fresh machine reaches the walking robot sooner. tools/run-tests.sh builds everything
+# in the same build directory later.
 sim="$build"/tools/sim/naowalk-sim
-if [ ! -x "$sim" ]; then
-  echo "run-main: $sim was not built (MuJoCo or the module library missing; see the CMake output)" >&2
+if ! cmake --build "$build" -j"$(nproc)" --target naowalk-sim || [ ! -x "$sim" ]; then
+  echo "run-main: $sim was not built (MuJoCo or the module library missing, or a compile error; see above)" >&2
   exit 1
 fi
 "$sim" --scenario walk-on-spot --balance both --push-impulse 1.0 --push-time 2.5 --seconds 6 \
