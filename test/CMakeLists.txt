@@ -72,3 +72,27 @@ add_test(NAME repo_no_machine_paths_selftest
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/check-machine-paths-selftest.sh
     ${CMAKE_CURRENT_BINARY_DIR}/machine-paths-selftest)
 set_tests_properties(repo_no_machine_paths repo_no_machine_paths_selftest PROPERTIES LABELS unit)
+
+# The default build runs on a NAO V6 (Atom E3845: x86-64-v2, no AVX): the compile flags ask for nothing
+# more and the libraries and naowalk-module contain no AVX/BMI instruction (test/repo/check-isa.sh). The
+# selftest compiles a loop with -mavx2 -mfma and expects the check to fail on it.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" naowalk_build_type)
+get_directory_property(naowalk_dir_options DIRECTORY ${PROJECT_SOURCE_DIR} COMPILE_OPTIONS)
+set(naowalk_isa_files $<TARGET_FILE:naowalk>)
+if(TARGET naowalk_module)
+  list(APPEND naowalk_isa_files $<TARGET_FILE:naowalk_module>)
+endif()
+if(TARGET naowalk-module)
+  list(APPEND naowalk_isa_files $<TARGET_FILE:naowalk-module>)
+endif()
+add_test(NAME build_isa_x86_64_v2
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/check-isa.sh
+    "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${naowalk_build_type}} ${naowalk_dir_options}" ${naowalk_isa_files})
+add_test(NAME build_isa_x86_64_v2_selftest
+  COMMAND bash -c "printf 'void f(double* a, const double* b) { for (int i = 0; i < 64; ++i) a[i] += a[i] * b[i]; }\\n' > isa_selftest.cpp && \"$0\" -O3 -mavx2 -mfma -c isa_selftest.cpp -o isa_selftest.o && bash \"$1\" '' isa_selftest.o"
+    ${CMAKE_CXX_COMPILER} ${CMAKE_CURRENT_SOURCE_DIR}/repo/check-isa.sh
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(build_isa_x86_64_v2 build_isa_x86_64_v2_selftest PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+# Passes only on the check's failure message (a compile error of the snippet does not count).
+set_tests_properties(build_isa_x86_64_v2_selftest PROPERTIES
+  PASS_REGULAR_EXPRESSION "isa_selftest.o uses instructions beyond x86-64-v2")
