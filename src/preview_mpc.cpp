@@ -1,5 +1,5 @@
 // naowalk — PreviewMpc: construction of the analytic LMPC gains and the per-cycle law.
-// See include/naowalk/preview_mpc.hpp and paper/NOTES.md §1.
+// See include/naowalk/preview_mpc.hpp and paper-notes.md §1.
 #include <naowalk/preview_mpc.hpp>
 
 #include <Eigen/Cholesky>
@@ -54,9 +54,9 @@ struct Gains {
   bool ok = false;  // H factorised and all gains finite
 };
 
-// G = e₁ᵀ H⁻¹ Puᵀ with H = PuᵀPu + (R/Q)I (NOTES §1). H is symmetric, so e₁ᵀH⁻¹ = (H⁻¹e₁)ᵀ and
+// G = e₁ᵀ H⁻¹ Puᵀ with H = PuᵀPu + (R/Q)I (paper-notes.md §1). H is symmetric, so e₁ᵀH⁻¹ = (H⁻¹e₁)ᵀ and
 // Gᵀ = Pu·(H⁻¹e₁): one Cholesky factorisation and one solve. cond(H) ≤ ~1e6 for N ≤ 150, far
-// inside double precision (NOTES §1); the test cross-checks against QR of [Pu; √(R/Q) I].
+// inside double precision (paper-notes.md §1); the test cross-checks against QR of [Pu; √(R/Q) I].
 Gains computeGains(const PreviewMpc::Parameters& p) {
   Gains out;
   const int n = p.horizon;
@@ -87,7 +87,7 @@ bool stable(const PreviewMpc::Parameters& p) {
 
 // Smallest stable horizon ≥ p.horizon + 1, or 0 if none up to kMaxHorizon. Only used to write the
 // error message. Doubling then bisection assumes stability is monotone in N above the critical
-// horizon, which holds for this cost (NOTES §1: N* = 52/67/84); hence the "≈" in the message.
+// horizon, which holds for this cost (paper-notes.md §1: N* = 52/67/84); hence the "≈" in the message.
 int criticalHorizon(PreviewMpc::Parameters p) {
   int lo = p.horizon;  // known unstable
   int hi = lo;
@@ -139,7 +139,7 @@ Eigen::MatrixXd PreviewMpc::jerkToZmp(const Parameters& p) {
   const int n = p.horizon;
   const double t = p.cycle_time;
   const double hg = p.com_height / p.gravity;
-  // Eq. 4 as corrected in NOTES §1: every entry depends on d = i − j only (Toeplitz), and the
+  // Eq. 4 as corrected in paper-notes.md §1: every entry depends on d = i − j only (Toeplitz), and the
   // diagonal is T³/6 − T·h/g (the printed top-left lacks −T·h/g).
   Eigen::VectorXd column(n);
   for (int d = 0; d < n; ++d) {

@@ -150,7 +150,7 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
   updateContact(s);
   updateOrientation(s, in, dt);
 
-  // ---- sole angle, lateral sign: the support sole's own roll, or (source 0, NOTES §2) θ = −(measured
+  // ---- sole angle, lateral sign: the support sole's own roll, or (source 0, paper-notes.md §2) θ = −(measured
   //      roll − delayed commanded roll) ----
   const double roll_cmd_delayed = roll_cmd_[delayed];
   const double roll_rate = st.imu_stuck || st.gyro_invalid ? 0.0 : st.angular_velocity.x();

@@ -86,7 +86,7 @@ ExchangeTiming StepTimingController::solve(double y, double yd, double S, double
   }
   const double lim = 1.0 - ratio_clamp;
   const double yd_k = yd / k;
-  // Ratio of Eq. 12, clamped (NOTES §3 "ratio → ±1"). For y = 0 it is ±∞ (or 0/0): take the clamp
+  // Ratio of Eq. 12, clamped (paper-notes.md §3 "ratio → ±1"). For y = 0 it is ±∞ (or 0/0): take the clamp
   // with the sign of ẏ so t_n stays finite and signed like the motion.
   double ratio = 0.0;
   if (y != 0.0) {
@@ -124,7 +124,7 @@ ExchangeTiming StepTimingController::solve(double y, double yd, double S, double
   }
   const double arg = num / denom;
   if (!(arg >= 1.0)) {
-    // acosh argument < 1: E_sw ≥ E_t even at the apex, i.e. at every instant (NOTES §3).
+    // acosh argument < 1: E_sw ≥ E_t even at the apex, i.e. at every instant (paper-notes.md §3).
     r.orbit = OrbitCase::TargetMet;
     r.dt = 0.0;
     return r;
@@ -148,7 +148,7 @@ StepTimingDecision StepTimingController::update(const StepTimingInput& in) const
     d.invalid_input = true;
     return d;
   }
-  // Mirror into the normalised frame: axis toward the next support foot (NOTES §3).
+  // Mirror into the normalised frame: axis toward the next support foot (paper-notes.md §3).
   const double sigma = in.support == Side::Left ? -1.0 : 1.0;
   const double y = sigma * in.com_y;
   const double yd = sigma * in.com_vy;

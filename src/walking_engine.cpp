@@ -130,7 +130,7 @@ WalkingEngine::WalkingEngine(const Parameters& p)
   // The upper body does not move relative to the torso, so its mass moment is computed once; the
   // torso placement then only recomputes the legs (centerOfMass = (upper + legs) / M).
   upper_body_moment_ = massMoment(arm_pose_, Link::Torso, Link::RWrist);
-  // E_t (NOTES §3): the rule must be silent in undisturbed walking, so the target is the gait's own
+  // E_t (paper-notes.md §3): the rule must be silent in undisturbed walking, so the target is the gait's own
   // exchange energy — first that of the ideal cart-table gait, later (source 2) the robot's measured one.
   model_target_energy_ = modelTargetEnergy();
   TargetEnergyCalibrator::Parameters cal = params_.calibration;
@@ -369,10 +369,10 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   //    one cycle later — before the ZMP preview is sampled, so the preview shifts too.
   timeExchange(now, t);
 
-  // 4. ZMP reference p_{k+1} .. p_{k+N} (NOTES §1: the column starts one sample ahead).
+  // 4. ZMP reference p_{k+1} .. p_{k+N} (paper-notes.md §1: the column starts one sample ahead).
   zmp_.fill(planner_.plan(), t, T, N, ref_x_.data(), ref_y_.data());
 
-  // 5. Preview MPC, one per axis (paper Eq. 2 in gain-row form, NOTES §1). The lateral MPC sees its
+  // 5. Preview MPC, one per axis (paper Eq. 2 in gain-row form, paper-notes.md §1). The lateral MPC sees its
   //    commanded state shifted by the angular-velocity controller's y_c = −K_c·θ (Eq. 7, Fig. 4; plus the
   //    phase lead while standing); the offset enters the feedback only, and the commanded state is
   //    bounded in phase space (Fig. 5).

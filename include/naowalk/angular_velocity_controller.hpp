@@ -2,7 +2,7 @@
 //
 // Eq. 7:  y_c = −K_c θ,  θ = estimated sole angle (StateEstimator: by default the support sole's own
 // angle from the IMU and the measured legs; sole_angle_source 0 is the paper's lag-aligned form, the
-// measured torso roll minus the torso roll commanded `lag` cycles before, NOTES §2).
+// measured torso roll minus the torso roll commanded `lag` cycles before, paper-notes.md §2).
 //
 // Phase lead (not in the paper): while standing y_c = −K_c (θ + τ_d θ̇). On the simulated Nao the
 // proportional yield acts through the MPC after the 40 ms lag and arrives about half a rocking period

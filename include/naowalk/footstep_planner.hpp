@@ -4,12 +4,12 @@
 // into a queue of `Step`s on the engine clock. Every step is one phase of the gait: which foot carries
 // the robot, where both feet are when it begins, where the swing foot lands and when. The ZMP
 // reference (zmp_reference.hpp), the swing-foot trajectory (swing_foot_trajectory.hpp) and the
-// step-timing controller (paper §4.2, NOTES.md §3, via `stretchCurrentStep`) all read this queue.
+// step-timing controller (paper §4.2, paper-notes.md §3, via `stretchCurrentStep`) all read this queue.
 //
 // Gait (paper §5): steps of `step_duration` (0.25 s), the first `double_support_share` (5 %) of each
 // step with both feet on the ground, feet `foot_separation` (0.10 m) apart when walking on the spot.
 //
-// Geometry, all per step and relative to the support foot (NOTES.md §5 "Nao step box"):
+// Geometry, all per step and relative to the support foot (paper-notes.md §5 "Nao step box"):
 //   x ∈ [−max_step_backward, max_step_forward], |y| ∈ [min_separation, max_separation], |θ| ≤ max_step_turn.
 //   * Walk on the spot (= velocity 0): the swing foot lands parallel to the support foot at foot_separation,
 //     i.e. where it lifted once the feet are at the nominal stance.

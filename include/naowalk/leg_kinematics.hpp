@@ -1,5 +1,5 @@
 // naowalk — analytic Nao leg kinematics: forward, inverse (one leg, 6 DoF) and the coupled two-leg
-// inverse with ONE HipYawPitch motor (DESIGN.md step 8; src/sim/model/README.md §1.2–1.3).
+// inverse with ONE HipYawPitch motor (src/design.md step 8; src/sim/model/README.md §1.2–1.3).
 //
 // Chain of one leg, torso → sole (left leg; the right leg mirrors y and the HipYawPitch axis):
 //   T = Trans(0, ±HipOffsetY, −HipOffsetZ) · Rot(u, hyp) · Rx(hip_roll) · Ry(hip_pitch)

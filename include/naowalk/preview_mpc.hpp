@@ -1,7 +1,7 @@
 // naowalk — PreviewMpc: Wieber's analytic linear model predictive control of the ZMP (one axis).
 //
 // Implements paper Eqs. 1–6 (Alcaraz-Jiménez et al. 2012, after Wieber, Humanoids 2006) with the
-// corrections of paper/NOTES.md §1:
+// corrections of paper-notes.md §1:
 //
 //   x̂_{k+1} = A x̂_k + B u_k        x̂ = [c, ċ, c̈]ᵀ (CoM position, velocity, acceleration), u = jerk  (Eq. 1)
 //   p_k     = [1, 0, −h/g] x̂_k      ZMP of the cart-table model                                   (Eq. 2)
@@ -14,7 +14,7 @@
 //
 //   u_k = Σ_{j=1..N} G_j p^ref_{k+j} − Kx x̂_k            (N + 3 multiply-adds per cycle)
 //
-// The reference column is p_{k+1}..p_{k+N} (NOTES §1: the garbled Eq. 6 reads as p_k..p_{k+N−1},
+// The reference column is p_{k+1}..p_{k+N} (paper-notes.md §1: the garbled Eq. 6 reads as p_k..p_{k+N−1},
 // which lags one sample and doubles the peak error at the support jumps). Kx is derived from the
 // stored G, so Kx(0) == ΣG and a constant reference is tracked with zero steady-state error.
 //
@@ -31,7 +31,7 @@
 // | horizon    | samples| 150      | N, preview length (N·T = 1.5 s by default); 1 ≤ N ≤ 2000          |
 //
 // Stability: the receding-horizon law has no terminal cost, so it is unstable below a critical
-// horizon (NOTES §1: N* = 52 / 67 / 84 at R/Q = 1e-6 / 1e-7 / 1e-8, h = 0.255 m, T = 0.01 s; the
+// horizon (paper-notes.md §1: N* = 52 / 67 / 84 at R/Q = 1e-6 / 1e-7 / 1e-8, h = 0.255 m, T = 0.01 s; the
 // closed loop A − B·Kx has spectral radius 1.049 at N = 50). The constructor computes the spectral
 // radius and refuses an unstable combination with std::invalid_argument naming the horizon and the
 // critical value it found. Use N ≥ 100; beyond ~150 samples the gains equal infinite-horizon LQ
@@ -90,7 +90,7 @@ class PreviewMpc {
   /// Px (N×3), row i (1-based) = [1, iT, i²T²/2 − h/g] (Eq. 5). Validates T, h, g, N.
   static Eigen::MatrixXd stateToZmp(const Parameters& p);
   /// Pu (N×N) lower-triangular Toeplitz, Pu(i,j) = (1 + 3d + 3d²)T³/6 − T·h/g with d = i − j ≥ 0
-  /// (Eq. 4 with the NOTES §1 corrections). Validates T, h, g, N.
+  /// (Eq. 4 with the paper-notes.md §1 corrections). Validates T, h, g, N.
   static Eigen::MatrixXd jerkToZmp(const Parameters& p);
 
  private:

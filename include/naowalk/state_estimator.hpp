@@ -1,5 +1,5 @@
 // naowalk — StateEstimator: torso orientation, foot contact, sole angle and measured CoM (paper §4.1,
-// NOTES §2; DESIGN.md "The library", step 1).
+// paper-notes.md §2; src/design.md "The library", step 1).
 //
 // Decoupled from kinematics: the engine computes, by forward kinematics of the *measured* joints, the CoM
 // and the support sole pose in the torso frame and passes them in `EstimatorInput` together with what it

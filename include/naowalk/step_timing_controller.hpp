@@ -1,7 +1,7 @@
 // naowalk — StepTimingController: lateral step-timing control by orbital energy (paper §4.2, Eqs. 8–15)
-// and TargetEnergyCalibrator (E_t measured on the nominal gait, NOTES §3).
+// and TargetEnergyCalibrator (E_t measured on the nominal gait, paper-notes.md §3).
 //
-// Normalised frame (NOTES §3). Everything is evaluated on one lateral axis whose origin is the current
+// Normalised frame (paper-notes.md §3). Everything is evaluated on one lateral axis whose origin is the current
 // pendulum origin and whose positive direction points toward the next pendulum origin, so the step S > 0
 // for either support leg. The caller gives support-foot-frame values (y to the left); the controller
 // mirrors them: ŷ = σ·y, Ŝ = σ·S_y with σ = −1 on left support (the next foot is to the right) and +1 on
@@ -25,9 +25,9 @@
 //      reference on the foot the robot is leaving. On the simulated Nao after a 3 N·s push the swing
 //      foot touched down 40 ms early and the edge bound then held the exchange for 17 more cycles.
 //
-// Domain of Eqs. 12–15 (NOTES §3 table), every case with a finite, defined result. The cases are told
+// Domain of Eqs. 12–15 (paper-notes.md §3 table), every case with a finite, defined result. The cases are told
 // apart by the capture point ξ = ŷ + ẏ/k of the pivot (the divergent component of the LIPM), which makes
-// the NOTES rows mutually exclusive (the rows "y ≤ 0" and "ratio ≥ +1" overlap for y ≤ 0, ẏ > 0):
+// the paper-notes.md rows mutually exclusive (the rows "y ≤ 0" and "ratio ≥ +1" overlap for y ≤ 0, ẏ > 0):
 //
 // | OrbitCase     | condition (pivot frame)               | result                                              |
 // |---------------|---------------------------------------|-----------------------------------------------------|
@@ -48,7 +48,7 @@
 // |------------------|-------|---------|----------------------------------------------------------------------|
 // | com_height       | m     | 0.255   | h of the LIPM, k = √(g/h) (paper §5)                                 |
 // | gravity          | m/s²  | 9.81    | g                                                                    |
-// | target_energy    | m²/s² | −0.037  | E_t relative to the next pendulum origin; NOTES §3 value for the MPC |
+// | target_energy    | m²/s² | −0.037  | E_t relative to the next pendulum origin; paper-notes.md §3 value for the MPC |
 // |                  |       |         | gait with S = 0.10 m. Replace by TargetEnergyCalibrator's result.   |
 // | outer_edge       | m     | 0.050   | d_out, pivot → outer sole edge (src/sim/model/README.md §3.1: 50.0 mm) |
 // | halfway_fraction | –     | 0.45    | share of the distance to the next origin the CoM must have covered   |
@@ -172,7 +172,7 @@ class StepTimingController {
 /// each support exchange of the first steps; the first `skip_exchanges` (gait start-up) are ignored,
 /// the next `exchanges` are recorded, and E_t = min(recorded) − margin. Taking the minimum minus a small
 /// margin keeps Δt_smin below Δt_sch at every nominal exchange, so the rule is silent in undisturbed
-/// walking (NOTES §3: the uncalibrated pure-LIPM target adds ~20 ms to every nominal step).
+/// walking (paper-notes.md §3: the uncalibrated pure-LIPM target adds ~20 ms to every nominal step).
 ///
 /// Parameters
 /// | name           | unit  | default | meaning                                                 |
@@ -180,7 +180,7 @@ class StepTimingController {
 /// | skip_exchanges | –     | 2       | start-up exchanges ignored                              |
 /// | exchanges      | –     | 4       | exchanges recorded before the target is fixed (≥ 1)     |
 /// | margin         | m²/s² | 0.001   | E_t is set this far below the smallest recorded energy  |
-/// | fallback       | m²/s² | −0.037  | target() before calibration completes (NOTES §3 value)  |
+/// | fallback       | m²/s² | −0.037  | target() before calibration completes (paper-notes.md §3 value)  |
 /// | plausible_min  | m²/s² | −1.0    | samples outside [plausible_min, plausible_max] rejected |
 /// | plausible_max  | m²/s² | 0.5     |                                                         |
 class TargetEnergyCalibrator {

@@ -13,7 +13,7 @@
 
 namespace naowalk {
 
-inline constexpr double kGravity = 9.81;  ///< m/s², as in the paper and NOTES.md
+inline constexpr double kGravity = 9.81;  ///< m/s², as in the paper and paper-notes.md
 
 /// The 25 Nao joints, in LoLA array order (src/module/README.md). Index 7 is the single physical
 /// HipYawPitch motor shared by both legs; there is no separate RHipYawPitch entry.

@@ -1,4 +1,4 @@
-// WalkingEngine — one control cycle of the Nao walk (DESIGN.md "The library"):
+// WalkingEngine — one control cycle of the Nao walk (src/design.md "The library"):
 //
 //   planner → ZMP reference → preview MPC (x and y) → swing foot → torso placement → leg IK → MotorCommand
 //

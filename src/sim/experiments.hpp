@@ -1,5 +1,5 @@
 // naowalk::sim experiments (issue 6) on the in-process closed loop (closed_loop.hpp): the paper's two
-// experiments (NOTES.md §4) and the push envelope, as metrics the scenario runner writes to metrics.json /
+// experiments (paper-notes.md §4) and the push envelope, as metrics the scenario runner writes to metrics.json /
 // envelope.json and the regression tests check.
 //
 // Experiment 1 — tilt and release (paper Fig. 6). Standing (no steps, the MPC holds the ZMP midway

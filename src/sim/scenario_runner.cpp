@@ -461,7 +461,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       row.step_stretch = tel.step_stretch;
       row.sole_angle = tel.estimate.sole_angle;
       row.avc_offset = tel.avc.offset;
-      // A new step began: the time to the exchange jumps up (DESIGN.md step 3; walking only).
+      // A new step began: the time to the exchange jumps up (src/design.md step 3; walking only).
       exchange = std::isfinite(prev_tte) && tel.time_to_exchange < 1e3 && tel.time_to_exchange > prev_tte + 0.5 * T;
       prev_tte = tel.time_to_exchange;
       if (tel.support != Support::Double && !exchange) last_single = static_cast<int>(tel.support);

@@ -73,7 +73,7 @@ TEST_CASE(push_threshold_is_stable_across_timesteps) {
               j1, j2, 100.0 * std::fabs(j1 - j2) / j1);
   CHECK_NEAR(j2, j1, 0.02 * j1);
   // A physical range: the idealised lateral LIPM needs ~1.1 N·s to bring the ZMP to the edge
-  // (NOTES.md §1); tipping about the edge then carries a fixed pose a few times further.
+  // (paper-notes.md §1); tipping about the edge then carries a fixed pose a few times further.
   CHECK_GT(j1, 2.0);
   CHECK_LT(j1, 6.0);
 }

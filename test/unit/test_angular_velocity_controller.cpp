@@ -59,7 +59,7 @@ TEST_CASE(eq7_makes_the_mpc_yield_toward_the_lean) {
   const double du = mpc.jerk(o.fused_state, ref.data()) - mpc.jerk(x, ref.data());
   CHECK_NEAR(du, mpc.stateGain()(0) * 0.5 * theta, 1e-9);
   CHECK_GT(du, 0.0);
-  CHECK_GT(du, 25.0);  // Kx(0) ≈ 1936 (N = 100, NOTES §1): ≈ 29 m/s³ for 0.03 rad
+  CHECK_GT(du, 25.0);  // Kx(0) ≈ 1936 (N = 100, paper-notes.md §1): ≈ 29 m/s³ for 0.03 rad
 }
 
 TEST_CASE(phase_lead_standing_and_eq7_while_walking) {

@@ -61,7 +61,7 @@ TEST_CASE(calibrated_step_timing_is_silent_in_20s_of_ideal_walking_on_the_spot) 
     CHECK_GT(active, 1000);  // the rule really ran
     CHECK_EQ(delays, 0);
     CHECK_EQ(max_stretch, 0.0);
-    // The measured target is near the ideal gait's (NOTES §3: ≈ −0.037 m²/s² for S = 0.10 m). The rule
+    // The measured target is near the ideal gait's (paper-notes.md §3: ≈ −0.037 m²/s² for S = 0.10 m). The rule
     // sees the measured CoM carried forward over the lag (timeExchange), whose filtered velocity still lags:
     // measured −0.026 (−0.048 before the lag was carried forward).
     CHECK_LT(engine.telemetry().target_energy, -0.02);

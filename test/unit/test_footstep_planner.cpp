@@ -89,7 +89,7 @@ void checkPlan(const StepPlan& plan, GeometryStats& stats) {
     const Side side = s.swingSide();
     const Pose2 rel = sup.relative(s.swing_target);
     const double sep = sign(side) * rel.y;
-    // Nao step box (NOTES.md §5).
+    // Nao step box (paper-notes.md §5).
     CHECK_GE(rel.x, -0.04 - 1e-12);
     CHECK_LE(rel.x, 0.08 + 1e-12);
     CHECK_GE(sep, 0.088 - 1e-12);

@@ -1,4 +1,4 @@
-// Idealised lateral push test of the step-timing controller (NOTES §3, last paragraph).
+// Idealised lateral push test of the step-timing controller (paper-notes.md §3, last paragraph).
 //
 // Plant: the lateral linear inverted pendulum ÿ = k²(y − p) integrated exactly over each cycle with a
 // constant ZMP p. The ZMP is what the preview MPC (PreviewMpc, perfect state) commanded 4 cycles before
@@ -227,7 +227,7 @@ TEST_CASE(nominal_gait_calibration_and_silence) {
   CHECK(cal.calibrated());
   std::printf("  calibrated E_t = %.5f m^2/s^2 (recorded min %.5f max %.5f)\n", et, cal.minimum(),
               cal.maximum());
-  // NOTES §3: the MPC gait's energy at exchange is ≈ −0.037 m²/s² relative to the next foot centre
+  // paper-notes.md §3: the MPC gait's energy at exchange is ≈ −0.037 m²/s² relative to the next foot centre
   // (S = 0.10 m); the nominal exchanges of an undisturbed gait repeat to within a fraction of a percent.
   CHECK_NEAR(et, -0.037, 0.006);
   CHECK_LT(cal.maximum() - cal.minimum(), 0.002);
@@ -240,7 +240,7 @@ TEST_CASE(nominal_gait_calibration_and_silence) {
   const Outcome o = sim.run(-1.0, 0.0, 4.0);
   CHECK(!o.fell);
   CHECK_EQ(o.delays, 0);
-  // ...and with the pure-LIPM target (−0.028, NOTES §3) it is not: it delays nominal steps.
+  // ...and with the pure-LIPM target (−0.028, paper-notes.md §3) it is not: it delays nominal steps.
   sp.target_energy = -0.028;
   const StepTimingController uncalibrated(sp);
   LateralWalkSim sim2(mpc, &uncalibrated);

@@ -1,4 +1,4 @@
-// Tests of PreviewMpc against brute-force model propagation, the NOTES.md §1 gain table and the
+// Tests of PreviewMpc against brute-force model propagation, the paper-notes.md §1 gain table and the
 // ideal cart-table closed loop on the walking-on-the-spot reference.
 #include <naowalk/preview_mpc.hpp>
 
@@ -166,7 +166,7 @@ TEST_CASE(gains_match_notes_table) {
   CHECK_NEAR(kx(1), 678.7, 678.7e-3);
   CHECK_NEAR(kx(2), 63.51, 63.51e-3);
   CHECK_NEAR(mpc150.spectralRadius(), 0.942, 1e-3);
-  // NOTES: the first two G_j are negative (non-minimum phase); the rest decay ≈ e^(−ωT) per sample.
+  // paper-notes.md: the first two G_j are negative (non-minimum phase); the rest decay ≈ e^(−ωT) per sample.
   CHECK_LT(mpc150.gainRow()(0), 0.0);
   CHECK_LT(mpc150.gainRow()(1), 0.0);
   const double ratio = mpc150.gainRow()(30) / mpc150.gainRow()(20);
@@ -184,7 +184,7 @@ TEST_CASE(gains_match_notes_table) {
 
 TEST_CASE(gain_row_matches_qr_of_stacked_least_squares) {
   // Independent route to G: QR of [Pu; √(R/Q) I] solves the same least-squares problem without
-  // forming H (NOTES §1 cond(H) = 8.5e5 at N = 150).
+  // forming H (paper-notes.md §1 cond(H) = 8.5e5 at N = 150).
   const auto p = params(0.01, 0.255, 150);
   const PreviewMpc mpc(p);
   const Eigen::MatrixXd pu = PreviewMpc::jerkToZmp(p);
@@ -206,13 +206,13 @@ TEST_CASE(unstable_horizon_refused_with_message) {
   CHECK_THROWS_WITH(PreviewMpc(params(0.01, 0.255, 50)), std::invalid_argument, "horizon N=50");
   CHECK_THROWS_WITH(PreviewMpc(params(0.01, 0.255, 50)), std::invalid_argument,
                     "unstable closed loop (spectral radius 1.049");
-  // The message reports the critical horizon it found (NOTES §1: 67 at R/Q = 1e-7).
+  // The message reports the critical horizon it found (paper-notes.md §1: 67 at R/Q = 1e-7).
   CHECK_THROWS_WITH(PreviewMpc(params(0.01, 0.255, 50)), std::invalid_argument, "N≈67");
   CHECK_THROWS_WITH(PreviewMpc(params(0.01, 0.255, 60)), std::invalid_argument, "N≈67");
   CHECK_THROWS_WITH(PreviewMpc(params(0.01, 0.255, 66)), std::invalid_argument, "N≈67");
   CHECK_NOTHROW(PreviewMpc(params(0.01, 0.255, 67)));
   CHECK_NOTHROW(PreviewMpc(params(0.01, 0.255, 100)));
-  // Other R/Q: NOTES N* = 52 (1e-6) and 84 (1e-8).
+  // Other R/Q: paper-notes.md N* = 52 (1e-6) and 84 (1e-8).
   CHECK_THROWS_WITH(PreviewMpc(params(0.01, 0.255, 51, 1e-6)), std::invalid_argument, "N≈52");
   CHECK_NOTHROW(PreviewMpc(params(0.01, 0.255, 52, 1e-6)));
   CHECK_THROWS_WITH(PreviewMpc(params(0.01, 0.255, 83, 1e-8)), std::invalid_argument, "N≈84");
@@ -262,7 +262,7 @@ TEST_CASE(walking_on_the_spot_tracking) {
 }
 
 TEST_CASE(pure_jump_reference_reproduces_notes_numbers) {
-  // NOTES §1 quotes RMS 7.9 mm, max 25 mm (N = 100) for the square wave without double support.
+  // paper-notes.md §1 quotes RMS 7.9 mm, max 25 mm (N = 100) for the square wave without double support.
   const PreviewMpc mpc(params(0.01, 0.255, 100));
   const Tracking t = simulate(mpc, 0, 0.0);
   std::printf("  N=100, no DS: RMS %.2f mm, max %.2f mm, mid-step RMS %.3f mm, amplitude %.2f mm\n",
@@ -280,7 +280,7 @@ TEST_CASE(reference_column_starts_at_next_sample) {
     std::printf("  DS %.0f %%: max error with p_{k+1}.. %.2f mm, with p_k.. %.2f mm\n", ds * 100,
                 right.max_error * 1e3, lagged.max_error * 1e3);
     CHECK_LT(right.max_error, lagged.max_error);
-    CHECK_LT(1.5 * right.max_error, lagged.max_error);  // NOTES: 0.025 → 0.056 m
+    CHECK_LT(1.5 * right.max_error, lagged.max_error);  // paper-notes.md: 0.025 → 0.056 m
   }
 }
 

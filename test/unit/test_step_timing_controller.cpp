@@ -1,5 +1,5 @@
-// Tests of StepTimingController (paper Eqs. 12–15, NOTES §3) against forward integration of the LIPM,
-// every domain case of the NOTES §3 table, mirror symmetry, the decision rules and the E_t calibrator.
+// Tests of StepTimingController (paper Eqs. 12–15, paper-notes.md §3) against forward integration of the LIPM,
+// every domain case of the paper-notes.md §3 table, mirror symmetry, the decision rules and the E_t calibrator.
 #include <naowalk/step_timing_controller.hpp>
 
 #include "allocation_counter.hpp"
@@ -81,8 +81,8 @@ TEST_CASE(eq14_closed_form_equals_state_form) {
 }
 
 TEST_CASE(nominal_apex_gives_notes_edge_bound_and_silence) {
-  // NOTES §3: nominal walking at the apex, Δt_smin ≈ 0.056–0.068 s against 0.125 s scheduled. The MPC gait
-  // (NOTES §1) swings ±9.4 mm about the midline, so the apex is 0.05 − 0.0094 m from the foot centre.
+  // paper-notes.md §3: nominal walking at the apex, Δt_smin ≈ 0.056–0.068 s against 0.125 s scheduled. The MPC gait
+  // (paper-notes.md §1) swings ±9.4 mm about the midline, so the apex is 0.05 − 0.0094 m from the foot centre.
   StepTimingController c;
   const StepTimingDecision d = c.update(rightSupport(0.0406, 0.0, 0.125));
   CHECK(d.centre_case == OrbitCase::Apex);
@@ -140,7 +140,7 @@ TEST_CASE(domain_not_recoverable_by_timing) {
   CHECK(d.no_rebound);
   CHECK(d.not_recoverable);
   CHECK_EQ(d.dt_s_min, StepTimingController::kNoExchange);
-  CHECK(d.reason == DelayReason::EdgeBound);  // keep delaying up to the cap (NOTES §3)
+  CHECK(d.reason == DelayReason::EdgeBound);  // keep delaying up to the cap (paper-notes.md §3)
   StepTimingInput in = rightSupport(-0.06, -0.1, 0.1);
   in.delay_applied = 0.5;
   const StepTimingDecision capped = c.update(in);

@@ -1,4 +1,4 @@
-// LocomotionModule — the 100 Hz robot-side process core (DESIGN.md "The module", issue 4).
+// LocomotionModule — the 100 Hz robot-side process core (src/design.md "The module", issue 4).
 //
 // The device server owns the clock: every sensor packet that arrives is answered with exactly one actuator
 // packet (src/module/README.md "Transport and timing": Pattern, Late/missing actuator packet). One cycle is

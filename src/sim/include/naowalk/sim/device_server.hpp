@@ -7,7 +7,7 @@
 //     Position[7] drives both HipYawPitch joints — SimRobot::setCommand does the coupling)
 //   → SimRobot::setCommand → SimRobot::stepControlPeriod (the physics of one control period).
 //
-// Two clocks (DESIGN.md: "the device server owns the clock"):
+// Two clocks (src/design.md: "the device server owns the clock"):
 // * lock-step (default): the physics of a period starts only after the answer to its sensor packet has
 //   arrived (or `answer_timeout` passed). Nothing depends on the wall clock, so a rerun with the same
 //   seed is bit-identical — what tests and experiments need.
