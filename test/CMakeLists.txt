@@ -78,6 +78,10 @@ set_tests_properties(repo_no_machine_paths repo_no_machine_paths_selftest PROPER
 # selftest compiles a loop with -mavx2 -mfma and expects the check to fail on it.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" naowalk_build_type)
 get_directory_property(naowalk_dir_options DIRECTORY ${PROJECT_SOURCE_DIR} COMPILE_OPTIONS)
+# Generator expressions (the sanitizer build's compiler-specific warning switch) cannot be evaluated in a test
+# command, and choose no instruction set: leave them out of the flags checked.
+list(FILTER naowalk_dir_options EXCLUDE REGEX "^\\$<")
+list(JOIN naowalk_dir_options " " naowalk_dir_options)
 set(naowalk_isa_files $<TARGET_FILE:naowalk>)
 if(TARGET naowalk_module)
   list(APPEND naowalk_isa_files $<TARGET_FILE:naowalk_module>)
