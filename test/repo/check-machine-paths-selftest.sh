@@ -45,11 +45,11 @@ t="$scratch/planted"
 legitimate "$t"
 w=work; h=home; u=Users; r=root; dots=..
 mkdir -p "$t/src/model" "$t/cfg"
-printf 'line one\nline two\n<!-- numbers from /%s/shared/reference/facts.md -->\n' "$w" > "$t/src/model/a.xml"
+printf 'line one\nline two\n<!-- numbers from /%s/dev1/notes/facts.md -->\n' "$w" > "$t/src/model/a.xml"
 printf '; fine\n; see /%s/alice/notes.txt\n' "$h" > "$t/cfg/b.ini"
 printf 'x\ny\nz\nbuilt on /%s/bob/dev and in /%s/build\n' "$u" "$r" > "$t/c.txt"
 printf 'path = "C:%sprojects%snaowalk"\n' '\\' '\\' > "$t/d.toml"
-printf 'one\ntwo\nthree\nfour\n[facts](%s/shared/facts.md)\n' "$dots" > "$t/e.md"
+printf 'one\ntwo\nthree\nfour\n[facts](%s/elsewhere/facts.md)\n' "$dots" > "$t/e.md"
 printf 'include %s/%s/%s/outside.cmake\n' "$dots" "$dots" "$dots" > "$t/src/model/f.cmake"
 as_repo "$t"
 if out=$(bash "$checker" "$t" 2>&1); then
