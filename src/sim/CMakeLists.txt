@@ -24,7 +24,8 @@ endif()
 
 add_library(naowalk_sim
   ${CMAKE_CURRENT_SOURCE_DIR}/sim_parameters.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sim_robot.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim_robot.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/joint_response.cpp)
 target_include_directories(naowalk_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(naowalk_sim PUBLIC naowalk::naowalk naowalk_mujoco PRIVATE Boost::headers)
 # Build-time locations of the model and the documented defaults; both can be overridden at run time

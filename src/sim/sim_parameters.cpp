@@ -37,6 +37,8 @@ void validateGroup(const ServoGroup& g, const std::string& n) {
   require(g.damping >= 0.0, n + ".damping", ">= 0", g.damping);
   require(g.armature >= 0.0, n + ".armature", ">= 0", g.armature);
   require(g.frictionloss >= 0.0, n + ".frictionloss", ">= 0", g.frictionloss);
+  require(g.velocity_max >= 0.0, n + ".velocity_max", ">= 0 (0 = no limit)", g.velocity_max);
+  require(g.play >= 0.0 && g.play <= 0.35, n + ".play", "in [0, 0.35] rad", g.play);
 }
 
 // Every ini key, bound to its struct field: one table drives parsing, so the key list cannot drift.
@@ -73,7 +75,8 @@ std::map<std::string, Setter> setters() {
     const std::pair<const char*, double ServoGroup::*> fields[] = {
         {"kp", &ServoGroup::kp},           {"kd", &ServoGroup::kd},
         {"torque_max", &ServoGroup::torque_max}, {"damping", &ServoGroup::damping},
-        {"armature", &ServoGroup::armature}, {"frictionloss", &ServoGroup::frictionloss}};
+        {"armature", &ServoGroup::armature}, {"frictionloss", &ServoGroup::frictionloss},
+        {"velocity_max", &ServoGroup::velocity_max}, {"play", &ServoGroup::play}};
     for (const auto& [k, f] : fields) {
       const std::string key = "servo_" + name + "." + k;
       s[key] = [key, g, f = f](SimParameters& p, const std::string& v) { (p.*g).*f = toDouble(key, v); };
@@ -88,8 +91,12 @@ std::map<std::string, Setter> setters() {
   group("elbow", &SimParameters::elbow);
   group("wrist", &SimParameters::wrist);
   group("hand", &SimParameters::hand);
-  group("leg_roll", &SimParameters::leg_roll);
-  group("leg_pitch", &SimParameters::leg_pitch);
+  group("hip_yaw_pitch", &SimParameters::hip_yaw_pitch);
+  group("hip_roll", &SimParameters::hip_roll);
+  group("hip_pitch", &SimParameters::hip_pitch);
+  group("knee_pitch", &SimParameters::knee_pitch);
+  group("ankle_pitch", &SimParameters::ankle_pitch);
+  group("ankle_roll", &SimParameters::ankle_roll);
   dbl("noise.gyro", &SimParameters::gyro_noise);
   dbl("noise.accelerometer", &SimParameters::accelerometer_noise);
   dbl("noise.angles", &SimParameters::angles_noise);
@@ -141,8 +148,12 @@ void validate(const SimParameters& p) {
   validateGroup(p.elbow, "servo_elbow");
   validateGroup(p.wrist, "servo_wrist");
   validateGroup(p.hand, "servo_hand");
-  validateGroup(p.leg_roll, "servo_leg_roll");
-  validateGroup(p.leg_pitch, "servo_leg_pitch");
+  validateGroup(p.hip_yaw_pitch, "servo_hip_yaw_pitch");
+  validateGroup(p.hip_roll, "servo_hip_roll");
+  validateGroup(p.hip_pitch, "servo_hip_pitch");
+  validateGroup(p.knee_pitch, "servo_knee_pitch");
+  validateGroup(p.ankle_pitch, "servo_ankle_pitch");
+  validateGroup(p.ankle_roll, "servo_ankle_roll");
   require(p.gyro_noise >= 0.0, "noise.gyro", ">= 0", p.gyro_noise);
   require(p.accelerometer_noise >= 0.0, "noise.accelerometer", ">= 0", p.accelerometer_noise);
   require(p.angles_noise >= 0.0, "noise.angles", ">= 0", p.angles_noise);

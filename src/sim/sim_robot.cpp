@@ -1,5 +1,7 @@
 #include "naowalk/sim/sim_robot.hpp"
 
+#include "naowalk/sim/servo_model.hpp"
+
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -54,19 +56,19 @@ const ServoGroup& groupOf(const SimParameters& p, Joint j) {
     case Joint::RWristYaw: return p.wrist;
     case Joint::LHand:
     case Joint::RHand: return p.hand;
-    case Joint::LHipYawPitch:
+    case Joint::LHipYawPitch: return p.hip_yaw_pitch;
     case Joint::LHipRoll:
-    case Joint::LAnkleRoll:
-    case Joint::RHipRoll:
-    case Joint::RAnkleRoll: return p.leg_roll;
+    case Joint::RHipRoll: return p.hip_roll;
     case Joint::LHipPitch:
+    case Joint::RHipPitch: return p.hip_pitch;
     case Joint::LKneePitch:
+    case Joint::RKneePitch: return p.knee_pitch;
     case Joint::LAnklePitch:
-    case Joint::RHipPitch:
-    case Joint::RKneePitch:
-    case Joint::RAnklePitch: return p.leg_pitch;
+    case Joint::RAnklePitch: return p.ankle_pitch;
+    case Joint::LAnkleRoll:
+    case Joint::RAnkleRoll: return p.ankle_roll;
   }
-  return p.leg_pitch;
+  return p.hip_pitch;
 }
 
 // FSR positions in the sole frame [m] (src/sim/model/README.md §3.2): FL, FR, RL, RR per foot.
@@ -140,9 +142,9 @@ void SimRobot::applyParameters() {
   const int rhyp = requireId(m, mjOBJ_JOINT, "RHipYawPitch");
   r_hyp_qpos_ = m->jnt_qposadr[rhyp];
   const int rdof = m->jnt_dofadr[rhyp];
-  m->dof_damping[rdof] = params_.leg_roll.damping;
-  m->dof_armature[rdof] = params_.leg_roll.armature;
-  m->dof_frictionloss[rdof] = params_.leg_roll.frictionloss;
+  m->dof_damping[rdof] = params_.hip_yaw_pitch.damping;
+  m->dof_armature[rdof] = params_.hip_yaw_pitch.armature;
+  m->dof_frictionloss[rdof] = params_.hip_yaw_pitch.frictionloss;
 
   // Stiff coupling (error ~1 mrad under asymmetric load); never below 2 steps, where MuJoCo would
   // clamp it and make the result depend on the step.
@@ -264,6 +266,8 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   warning_ = false;
 
   held_ = false;
+  held_in_air_ = false;
+  setFreeJointDamping(0.0, 0.0);
   if (params_.settle_time > 0.0) {
     // Tilted: the hand holds the robot on the edge while the servos sag and the contacts load, so the
     // robot is released at rest on loaded contacts (valid accelerometer and FSR frames from time 0).
@@ -299,7 +303,28 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   warning_ = false;
 }
 
+void SimRobot::holdInAir(double lift) {
+  if (!std::isfinite(lift) || lift < 0.0 || lift > 1.0)
+    throw std::invalid_argument("SimRobot::holdInAir: lift must be in [0, 1] m");
+  mjData* d = data_;
+  d->qpos[2] += lift;
+  mju_zero(d->qvel, model_->nv);
+  mj_forward(model_, d);
+  setHeld(true);
+  held_height_ = d->qpos[2];
+  held_in_air_ = true;
+  setFreeJointDamping(kHandLinearDamping, kHandAngularDamping);
+}
+
+void SimRobot::setFreeJointDamping(double linear, double angular) noexcept {
+  for (int a = 0; a < 6; ++a) model_->dof_damping[a] = a < 3 ? linear : angular;
+}
+
 void SimRobot::setHeld(bool held) noexcept {
+  if (!held && held_in_air_) {
+    held_in_air_ = false;
+    setFreeJointDamping(0.0, 0.0);
+  }
   if (held && !held_) {
     const Eigen::Isometry3d T = poseFrom(data_->xpos + 3 * torso_body_, data_->xmat + 9 * torso_body_);
     held_orientation_ = T.linear();
@@ -346,19 +371,20 @@ void SimRobot::physicsPeriod(const Command& applied, bool forwarded) noexcept {
     // current, so the first step can go straight to mj_step2.
     if (step > 0 || !forwarded) mj_step1(m, d);
     for (std::size_t i = 0; i < kJointCount; ++i) {
-      const ServoGroup& g = *servo_[i];
-      const double q = d->qpos[qpos_adr_[i]];
-      const double qd = d->qvel[dof_adr_[i]];
-      const double limit = applied.stiffness[i] * g.torque_max;
-      const double tau = g.kp * (applied.position[i] - q) - g.kd * qd;
-      d->ctrl[i] = std::clamp(tau, -limit, limit);
+      d->ctrl[i] = servoTorque(*servo_[i], applied.position[i], d->qpos[qpos_adr_[i]], d->qvel[dof_adr_[i]],
+                               applied.stiffness[i]);
     }
     mju_zero(d->qfrc_applied, m->nv);
     if (held_) {
       // The hand: PD wrench on the free joint (qvel[0..2] world linear, qvel[3..5] body angular, forces in
       // the same coordinates). Stiff enough that the gravity moment of the robot on its edge (~3 N·m)
       // deflects it by ~1.5 mrad; z is left free so the weight goes into the sole contacts.
-      constexpr double kp_rot = 2000.0, kd_rot = 30.0, kp_lin = 3000.0, kd_lin = 150.0;
+      constexpr double kp_rot = 2000.0, kp_lin = 3000.0;
+      // In the air the hand alone carries the torso, whose own inertia (~0.03 kg·m² about x) is too small for
+      // an explicit damper of 30 N·m·s/rad at 1 ms (kd·dt/J ≈ 1: unstable): there the damping is the free
+      // joint's dof_damping, which the Euler integrator treats implicitly (holdInAir), and not applied here.
+      const double kd_rot = held_in_air_ ? 0.0 : kHandAngularDamping;
+      const double kd_lin = held_in_air_ ? 0.0 : kHandLinearDamping;
       const Eigen::Matrix3d R = poseFrom(d->xpos + 3 * torso_body_, d->xmat + 9 * torso_body_).linear();
       const Eigen::AngleAxisd err(held_orientation_ * R.transpose());
       const Eigen::Vector3d w_body(d->qvel[3], d->qvel[4], d->qvel[5]);
@@ -367,6 +393,8 @@ void SimRobot::physicsPeriod(const Command& applied, bool forwarded) noexcept {
       d->qfrc_applied[0] = kp_lin * (held_position_.x() - d->qpos[0]) - kd_lin * d->qvel[0];
       d->qfrc_applied[1] = kp_lin * (held_position_.y() - d->qpos[1]) - kd_lin * d->qvel[1];
       for (int a = 0; a < 3; ++a) d->qfrc_applied[3 + a] = tau_body[a];
+      // In the air the height too, with the weight as feed-forward (no sag).
+      if (held_in_air_) d->qfrc_applied[2] = kp_lin * (held_height_ - d->qpos[2]) + total_mass_ * -m->opt.gravity[2];
     }
     // A push is active in the steps whose start time lies in [start, start + duration): the
     // impulse is force × duration exactly when start and duration are multiples of physics_dt.

@@ -17,6 +17,8 @@ void checkGroup(const ServoGroup& a, const ServoGroup& b) {
   CHECK_EQ(a.damping, b.damping);
   CHECK_EQ(a.armature, b.armature);
   CHECK_EQ(a.frictionloss, b.frictionloss);
+  CHECK_EQ(a.velocity_max, b.velocity_max);
+  CHECK_EQ(a.play, b.play);
 }
 SimParameters parse(const std::string& text) {
   std::istringstream in(text);
@@ -36,8 +38,12 @@ TEST_CASE(ini_file_equals_struct_defaults) {
   checkGroup(f.elbow, d.elbow);
   checkGroup(f.wrist, d.wrist);
   checkGroup(f.hand, d.hand);
-  checkGroup(f.leg_roll, d.leg_roll);
-  checkGroup(f.leg_pitch, d.leg_pitch);
+  checkGroup(f.hip_yaw_pitch, d.hip_yaw_pitch);
+  checkGroup(f.hip_roll, d.hip_roll);
+  checkGroup(f.hip_pitch, d.hip_pitch);
+  checkGroup(f.knee_pitch, d.knee_pitch);
+  checkGroup(f.ankle_pitch, d.ankle_pitch);
+  checkGroup(f.ankle_roll, d.ankle_roll);
   CHECK_EQ(f.gyro_noise, d.gyro_noise);
   CHECK_EQ(f.accelerometer_noise, d.accelerometer_noise);
   CHECK_EQ(f.angles_noise, d.angles_noise);
@@ -58,10 +64,10 @@ TEST_CASE(ini_file_equals_struct_defaults) {
 }
 
 TEST_CASE(ini_overrides_and_rejects_unknown_keys) {
-  const SimParameters p = parse("[timing]\nphysics_dt = 0.002\n[servo_leg_roll]\nkp = 55\n[noise]\nseed = 42\n");
+  const SimParameters p = parse("[timing]\nphysics_dt = 0.002\n[servo_hip_roll]\nkp = 55\n[noise]\nseed = 42\n");
   CHECK_EQ(p.physics_dt, 0.002);
-  CHECK_EQ(p.leg_roll.kp, 55.0);
-  CHECK_EQ(p.leg_pitch.kp, SimParameters().leg_pitch.kp);
+  CHECK_EQ(p.hip_roll.kp, 55.0);
+  CHECK_EQ(p.ankle_roll.kp, SimParameters().ankle_roll.kp);
   CHECK_EQ(p.seed, 42u);
   CHECK_THROWS_WITH(parse("[timing]\nphysics_step = 0.002\n"), std::invalid_argument, "timing.physics_step");
   CHECK_THROWS_WITH(parse("[servo_knee]\nkp = 1\n"), std::invalid_argument, "servo_knee.kp");
@@ -81,8 +87,8 @@ TEST_CASE(validation_names_parameter_and_limit) {
   p.delay_cycles = 1;  // needs 1 + sensor_delay_cycles = 2
   CHECK_THROWS_WITH(validate(p), std::invalid_argument, "timing.delay_cycles must be >= 1 + sensor_delay_cycles");
   p = SimParameters();
-  p.leg_pitch.torque_max = 0.0;
-  CHECK_THROWS_WITH(validate(p), std::invalid_argument, "servo_leg_pitch.torque_max must be > 0");
+  p.knee_pitch.torque_max = 0.0;
+  CHECK_THROWS_WITH(validate(p), std::invalid_argument, "servo_knee_pitch.torque_max must be > 0");
   p = SimParameters();
   p.physics_dt = 0.004;
   p.control_period = 0.012;

@@ -26,6 +26,7 @@
 #include "naowalk/sim/scenario.hpp"
 #include "naowalk/sim/sim_parameters.hpp"
 
+#include "../../src/sim/joint_response.hpp"  // joint identification (issue 12)
 #include "../../src/sim/experiments.hpp"  // tilt-release, push-walk-on-spot, push-sweep (issue 6)
 
 #include <boost/program_options.hpp>
@@ -80,6 +81,37 @@ std::vector<std::string> drawFigures(const fs::path& out, const std::string& tit
   return written;
 }
 
+// naowalk-sim --scenario joint-response [--calibrate [N]] [--sim-parameters F] [--threads N] [--out DIR]
+int runJointResponseCli(const po::variables_map& vm) {
+  SimParameters p = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
+                                                                 : defaultParametersPath());
+  if (vm.count("seed")) p.seed = vm["seed"].as<std::uint64_t>();
+  if (vm.count("period")) p.control_period = vm["period"].as<double>();
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "out/sim/joint-response";
+  if (vm.count("calibrate")) {
+    p = calibrateServos(p, vm["calibrate"].as<int>(), std::cerr);
+    std::cout << "; calibrated leg servos (naowalk-sim --scenario joint-response --calibrate)\n";
+    writeLegServoSections(p, std::cout);
+  }
+  JointResponseOptions o;
+  if (vm.count("threads")) o.threads = vm["threads"].as<int>();
+  const std::vector<JointRun> runs = runJointResponse(p, o);
+  writeJointResponse(runs, p, out, !vm.count("no-figures"));
+  int met = 0, checked = 0;
+  for (const JointRun& r : runs) {
+    if (r.condition != "air" || r.stiffness != 0.8) continue;
+    const Pt2Model t = calibrationTarget(r.joint), f = r.fit.model;
+    const bool ok = meetsCalibrationTarget(r);
+    met += ok;
+    ++checked;
+    std::fprintf(stderr, "%-13s air 0.8: T %.4f (target %.4f)  D %.3f (%.3f)  V %5.2f (%5.2f)  dead %.3f s  K %.3f  rms %.4f %s\n",
+                 legJointName(r.joint), f.T, t.T, f.D, t.D, f.V, t.V, f.dead_time, f.K, r.fit.rms_error, ok ? "ok" : "MISSED");
+  }
+  std::fprintf(stderr, "joint-response: %d of %d leg joints meet the air / stiffness 0.8 targets; results in %s\n", met,
+               checked, out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -114,6 +146,9 @@ int main(int argc, char** argv) {
       ("no-figures", "do not run gnuplot")
       ("threads", po::value<int>(), "push-sweep: worker threads (default: all cores)")
       ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
+      ("calibrate", po::value<int>()->implicit_value(6),
+       "joint-response: calibrate the leg servos on the real-joint fits first (N iterations, default 6) and "
+       "print the sim_parameters.ini sections")
       ("verbose", "print the in-process module's messages");
   po::variables_map vm;
   try {
@@ -140,6 +175,7 @@ int main(int argc, char** argv) {
     const std::string name = vm["scenario"].as<std::string>();
     // Issue 6 experiments: in process on the closed loop (src/sim/experiments.hpp), every configuration
     // unless --balance; the module behind the socket is the other scenarios' path (and --external's).
+    if (name == "joint-response") return runJointResponseCli(vm);
     if (isExperiment(name) && (name == "push-sweep" || !vm.count("external"))) {
       ExperimentCliOptions x;
       x.out_dir = vm.count("out") ? vm["out"].as<std::string>() : (fs::path("out/sim") / name).string();

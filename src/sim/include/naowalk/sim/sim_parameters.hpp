@@ -19,6 +19,8 @@
 // | servo_<group>.damping        | N·m·s/rad | see below | passive joint damping (gearbox, back-EMF), also at Stiffness 0 |
 // | servo_<group>.armature       | kg·m²     | see below | reflected rotor inertia (rotor ≈ 0.9 g·cm² × gear ratio², estimate) |
 // | servo_<group>.frictionloss   | N·m       | see below | dry friction of the gearbox                                    |
+// | servo_<group>.velocity_max   | rad/s     | see below | no-load speed of the motor's torque–speed line (servo_model.hpp); 0 = none |
+// | servo_<group>.play           | rad       | see below | gear backlash: total width of the dead zone of the position error |
 // | noise.gyro                   | rad/s     | 0.005     | std dev of the gyroscope noise                                 |
 // | noise.accelerometer          | m/s²      | 0.05      | std dev of the accelerometer noise                             |
 // | noise.angles                 | rad       | 0.002     | std dev of the IMU-board AngleX/AngleY noise                   |
@@ -34,20 +36,28 @@
 // | robot.settle_time            | s         | 1.0       | reset() holds the pose this long before time 0 (servo sag and contact settle) |
 // | robot.fall_tilt              | rad       | 0.8       | ground truth "fallen": torso z-axis tilted more than this (≈ 46°), or any non-sole geom touches the floor |
 //
-// Servo groups (kp, kd, torque_max, damping, armature, frictionloss). torque_max = URDF5 effort limits
-// (src/sim/model/README.md §6); kp 80 on the legs because soft gains (kp ≈ 21) let a fixed pose creep
-// after a rock and kp 40–100 holds (observed with this model, src/sim/model/README.md "Choices of this
-// project"); kd + damping give ζ ≈ 0.16 on the loaded knee, friction loss and the contacts damp the rest.
 //
-// | group      | joints                              | kp | kd   | torque_max | damping | armature | frictionloss |
-// |------------|-------------------------------------|----|------|------------|---------|----------|--------------|
-// | head       | HeadYaw, HeadPitch                  | 10 | 0.05 | 1.54       | 0.05    | 0.001    | 0.01         |
-// | shoulder   | L/RShoulderPitch, L/RShoulderRoll   | 20 | 0.1  | 1.33       | 0.05    | 0.001    | 0.01         |
-// | elbow      | L/RElbowYaw, L/RElbowRoll           | 10 | 0.05 | 1.53       | 0.05    | 0.001    | 0.01         |
-// | wrist      | L/RWristYaw                         | 2  | 0.01 | 0.4075     | 0.01    | 0.0005   | 0.002        |
-// | hand       | L/RHand                             | 1  | 0.01 | 0.292      | 0.01    | 0.0005   | 0.002        |
-// | leg_roll   | HipYawPitch, L/RHipRoll, L/RAnkleRoll | 80 | 0.3 | 3.348     | 0.2     | 0.0035   | 0.03         |
-// | leg_pitch  | L/RHipPitch, L/RKneePitch, L/RAnklePitch | 80 | 0.3 | 3.023  | 0.2     | 0.0015   | 0.03         |
+// Servo groups (kp, kd, torque_max, damping, armature, frictionloss, velocity_max, play). Head and arms:
+// torque_max = URDF5 effort limits (src/sim/model/README.md §6), no speed limit, no play. Legs: calibrated
+// on B-Human's PT2 fits of real joints (naowalk-sim --scenario joint-response --calibrate; the air fits at
+// Stiffness 0.8 match T within 20 %, D within ±0.1, V within 20 %), torque_max = the motor's stall torque
+// through the gear (with the URDF's nominal 3.0–3.3 N·m the hip roll reaches only 3.1 of its 5.4 rad/s),
+// play from B-Human's references (hip/knee pitch 1.4°, ankle pitch 1.0°, roll joints and HipYawPitch 1.0°:
+// no reference, the smaller one). Details in sim_parameters.ini; variants in src/sim/variants/.
+//
+// | group         | joints                    | kp    | kd     | torque_max | damping | armature | frictionloss | velocity_max | play    |
+// |---------------|---------------------------|-------|--------|------------|---------|----------|--------------|--------------|---------|
+// | head          | HeadYaw, HeadPitch        | 10    | 0.05   | 1.54       | 0.05    | 0.001    | 0.01         | 0            | 0       |
+// | shoulder      | L/RShoulderPitch, Roll    | 20    | 0.1    | 1.33       | 0.05    | 0.001    | 0.01         | 0            | 0       |
+// | elbow         | L/RElbowYaw, Roll         | 10    | 0.05   | 1.53       | 0.05    | 0.001    | 0.01         | 0            | 0       |
+// | wrist         | L/RWristYaw               | 2     | 0.01   | 0.4075     | 0.01    | 0.0005   | 0.002        | 0            | 0       |
+// | hand          | L/RHand                   | 1     | 0.01   | 0.292      | 0.01    | 0.0005   | 0.002        | 0            | 0       |
+// | hip_yaw_pitch | HipYawPitch (both halves) | 70.62 | 0.5845 | 11.97      | 0.2     | 0.0035   | 0.03         | 6.222        | 0.01745 |
+// | hip_roll      | L/RHipRoll                | 86.38 | 1.57   | 11.97      | 0.2     | 0.0035   | 0.03         | 6.991        | 0.01745 |
+// | hip_pitch     | L/RHipPitch               | 94.55 | 1.187  | 7.78       | 0.2     | 0.0015   | 0.03         | 33.55        | 0.02443 |
+// | knee_pitch    | L/RKneePitch              | 42.54 | 0.2168 | 7.78       | 0.2     | 0.0015   | 0.03         | 13.47        | 0.02443 |
+// | ankle_pitch   | L/RAnklePitch             | 10.54 | 0.02225| 7.78       | 0.1751  | 0.0015   | 0.03         | 11.48        | 0.01745 |
+// | ankle_roll    | L/RAnkleRoll              | 29.59 | 0.2471 | 11.97      | 0.2     | 0.0035   | 0.03         | 6.387        | 0.01745 |
 #pragma once
 
 #include <cstdint>
@@ -64,6 +74,8 @@ struct ServoGroup {
   double damping = 0.2;        ///< N·m·s/rad, passive
   double armature = 0.002;     ///< kg·m²
   double frictionloss = 0.03;  ///< N·m
+  double velocity_max = 0.0;   ///< rad/s, no-load speed of the torque–speed line; 0 = no limit
+  double play = 0.0;           ///< rad, gear backlash (total width of the dead zone)
 };
 
 struct SimParameters {
@@ -78,8 +90,13 @@ struct SimParameters {
   ServoGroup elbow{10.0, 0.05, 1.53, 0.05, 0.001, 0.01};
   ServoGroup wrist{2.0, 0.01, 0.4075, 0.01, 0.0005, 0.002};
   ServoGroup hand{1.0, 0.01, 0.292, 0.01, 0.0005, 0.002};
-  ServoGroup leg_roll{80.0, 0.3, 3.348, 0.2, 0.0035, 0.03};
-  ServoGroup leg_pitch{80.0, 0.3, 3.023, 0.2, 0.0015, 0.03};
+  // legs (left and right share a group: the targets are the mean of both sides)
+  ServoGroup hip_yaw_pitch{70.62, 0.5845, 11.97, 0.2, 0.0035, 0.03, 6.222, 0.01745};
+  ServoGroup hip_roll{86.38, 1.57, 11.97, 0.2, 0.0035, 0.03, 6.991, 0.01745};
+  ServoGroup hip_pitch{94.55, 1.187, 7.78, 0.2, 0.0015, 0.03, 33.55, 0.02443};
+  ServoGroup knee_pitch{42.54, 0.2168, 7.78, 0.2, 0.0015, 0.03, 13.47, 0.02443};
+  ServoGroup ankle_pitch{10.54, 0.02225, 7.78, 0.1751, 0.0015, 0.03, 11.48, 0.01745};
+  ServoGroup ankle_roll{29.59, 0.2471, 11.97, 0.2, 0.0035, 0.03, 6.387, 0.01745};
   // sensor noise
   double gyro_noise = 0.005;
   double accelerometer_noise = 0.05;

@@ -122,6 +122,10 @@ class SimRobot {
   /// controller warms up on real sensor frames (tilt-release).
   void setHeld(bool held) noexcept;
   bool held() const noexcept { return held_; }
+  /// The hand lifts the robot `lift` m straight up (feet off the floor, at rest) and holds the torso's whole
+  /// pose, height included, against gravity: the legs hang free, for joint identification in the air
+  /// (joint-response). setHeld(false) releases it (it falls). Not for the control loop.
+  void holdInAir(double lift);
 
   /// Joint targets and stiffness (LoLA order). Positions are clamped to the joint limits, stiffness to
   /// [0, 1]; a non-finite position keeps the previous target, a non-finite stiffness counts as 0.
@@ -163,7 +167,10 @@ class SimRobot {
     JointArray stiffness{};
   };
 
+  static constexpr double kHandLinearDamping = 150.0;  // N·s/m, the hand's damper (setHeld, holdInAir)
+  static constexpr double kHandAngularDamping = 30.0;  // N·m·s/rad
   void applyParameters();
+  void setFreeJointDamping(double linear, double angular) noexcept;
   void physicsPeriod(const Command& applied, bool forwarded) noexcept;
   void sample(RawSensors& out) noexcept;
   void footForces(int foot, double& normal, Eigen::Vector2d& cop_local) const noexcept;
@@ -205,6 +212,8 @@ class SimRobot {
   bool held_ = false;
   Eigen::Matrix3d held_orientation_ = Eigen::Matrix3d::Identity();
   Eigen::Vector2d held_position_ = Eigen::Vector2d::Zero();
+  double held_height_ = 0.0;   // holdInAir: torso height held [m]
+  bool held_in_air_ = false;
   Eigen::Vector3d hold_pivot_ = Eigen::Vector3d::Zero();  // sole edge of a tilted reset
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
