@@ -49,3 +49,30 @@ if(TARGET naowalk::module)
   target_link_libraries(naowalk_sim PUBLIC naowalk::module)
   target_compile_definitions(naowalk_sim PUBLIC NAOWALK_SIM_HAS_SERVER=1)
 endif()
+
+# naowalk_render (issue 16): pictures of a run — MuJoCo's offscreen renderer in a headless EGL context, a video
+# and a frame sheet through ffmpeg. Simulator side only; naowalk_sim itself stays physics-only (no GL at build
+# or run time). libEGL is dlopen'ed at run time (render/headless_gl.hpp), so only its headers are needed here;
+# without them (or with NAOWALK_SIM_RENDER=OFF) the library is still built and says, when asked to render,
+# that this build has no rendering.
+if(TARGET naowalk::module)
+  option(NAOWALK_SIM_RENDER "naowalk-sim --video/--frames: headless rendering with EGL (needs EGL/egl.h)" ON)
+  find_path(NAOWALK_EGL_INCLUDE_DIR EGL/egl.h)
+  add_library(naowalk_render STATIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/render/headless_gl.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/render/renderer.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/render/ffmpeg_pipe.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/render/run_recorder.cpp)
+  target_link_libraries(naowalk_render PUBLIC naowalk_sim PRIVATE ${CMAKE_DL_LIBS})
+  if(NAOWALK_SIM_RENDER AND NAOWALK_EGL_INCLUDE_DIR)
+    message(STATUS "naowalk: EGL headers found - naowalk-sim can render (--video, --frames)")
+    target_include_directories(naowalk_render PRIVATE ${NAOWALK_EGL_INCLUDE_DIR})
+    target_compile_definitions(naowalk_render PRIVATE NAOWALK_SIM_HAVE_EGL=1)
+    set_property(GLOBAL PROPERTY NAOWALK_SIM_CAN_RENDER ON)
+  else()
+    message(STATUS "naowalk: EGL headers (EGL/egl.h, libegl-dev) not found or NAOWALK_SIM_RENDER=OFF - "
+                   "naowalk-sim is built without rendering (--video reports it)")
+    set_property(GLOBAL PROPERTY NAOWALK_SIM_CAN_RENDER OFF)
+  endif()
+  naowalk_warnings(naowalk_render)
+endif()

@@ -30,6 +30,19 @@
   <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81" cone="pyramidal"/>
   <size nconmax="100" njmax="400"/>
 
+  <!-- Rendering only (naowalk-sim --video/--frames, src/sim/render): nothing here enters the physics. The
+       offscreen buffer is the video's frame size; the checker floor (0.25 m squares) shows the robot moving
+       relative to the ground; a fixed directional light without shadows (shadows double llvmpipe's cost). -->
+  <visual>
+    <global offwidth="640" offheight="480"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
+  </visual>
+  <asset>
+    <texture name="floor_checker" type="2d" builtin="checker" width="64" height="64"
+             rgb1="0.22 0.27 0.33" rgb2="0.32 0.37 0.43"/>
+    <material name="floor_checker" texture="floor_checker" texrepeat="2 2" texuniform="true" reflectance="0"/>
+  </asset>
+
   <default>
     <joint limited="true" damping="0" armature="0" frictionloss="0"/>
     <geom contype="2" conaffinity="1" condim="3" friction="1 0.005 0.0001" rgba="0.8 0.8 0.85 1"/>
@@ -38,7 +51,8 @@
   </default>
 
   <worldbody>
-    <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="2" rgba="0.3 0.5 0.3 1"/>
+    <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="2" material="floor_checker"/>
+    <light name="sun" directional="true" pos="0 0 3" dir="0.3 0.4 -1" diffuse="0.5 0.5 0.5" castshadow="false"/>
 
     <body name="torso" pos="0 0 0.32">
       <freejoint name="root"/>
