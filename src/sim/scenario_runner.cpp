@@ -191,6 +191,7 @@ struct PendingPush {
   bool scheduled = false;  // handed to the SimRobot
   double start = 0.0;      // scenario time
   double force = 0.0;  // signed lateral force, + toward the robot's left
+  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();  // N, as handed to the SimRobot
 };
 
 }  // namespace
@@ -511,6 +512,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       const bool sagittal = p.spec.direction == PushSpec::Direction::Forward;
       const Eigen::Vector3d f = sagittal ? Eigen::Vector3d(std::cos(heading) * p.force, std::sin(heading) * p.force, 0.0)
                                          : Eigen::Vector3d(-std::sin(heading) * p.force, std::cos(heading) * p.force, 0.0);
+      p.force_world = f;
       robot.push(f, p.spec.height, t0 + start, p.spec.duration);
       res.pushes.push_back(PushRecord{start, sign * p.spec.impulse, p.force, p.spec.duration, p.spec.height,
                                       directionName(p.spec.direction)});
@@ -521,6 +523,17 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
         row.push_force += p.force;
 
     if (opt.on_row) opt.on_row(row);
+    if (opt.observer) {
+      CycleObservation ob;
+      ob.robot = &robot;
+      ob.row = &row;
+      for (const PendingPush& p : pushes)
+        if (p.scheduled && t + 1e-9 >= p.start && t + 1e-9 < p.start + p.spec.duration) {
+          ob.push_force += p.force_world;
+          ob.push_height = p.spec.height;
+        }
+      opt.observer(ob);
+    }
     if (opt.keep_trace) res.trace.push_back(row);
 
     // 6. Physics of this period.

@@ -140,6 +140,17 @@ Scenario parseScenarioIni(std::istream& in, const std::string& source = "scenari
 module::LocomotionModule::Parameters simModuleParameters();
 
 struct TraceRow;
+class SimRobot;
+
+/// What an observer of a run sees once per control cycle (RunOptions::observer): the simulated robot at the
+/// frame's time and the cycle's trace row, read-only. For simulator-side tools such as the renderer
+/// (naowalk/sim/render.hpp); never part of the control cycle.
+struct CycleObservation {
+  const SimRobot* robot = nullptr;  ///< state at row->time (after the period's mj_forward)
+  const TraceRow* row = nullptr;
+  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();  ///< N, world: the pushes acting at row->time
+  double push_height = 0.0;         ///< m above the torso origin of the (last) acting push
+};
 
 /// How to run it.
 struct RunOptions {
@@ -164,6 +175,9 @@ struct RunOptions {
   bool keep_trace = true;
   /// Called with every trace row (also when keep_trace is false).
   std::function<void(const TraceRow&)> on_row;
+  /// Called every cycle after on_row, before the period's physics, with the robot read-only (rendering,
+  /// issue 16). Lock-step only in practice: a slow observer in real time delays the device.
+  std::function<void(const CycleObservation&)> observer;
   /// In-process module: log every cycle to this file (cycle_log format); RunResult::log_records counts them.
   std::string log_path;
   /// In-process module: serve a control endpoint and send it random read-only and malformed lines (a line
