@@ -3,7 +3,7 @@
 if(TARGET naowalk_sim AND TARGET naowalk::module)
   find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
   add_executable(naowalk-sim main.cpp)
-  target_link_libraries(naowalk-sim PRIVATE naowalk_sim naowalk::module Boost::program_options)
+  target_link_libraries(naowalk-sim PRIVATE naowalk_sim naowalk_render naowalk::module Boost::program_options)
   # The gnuplot scripts next to this file (override at run time with $NAOWALK_SIM_GNUPLOT_DIR).
   target_compile_definitions(naowalk-sim PRIVATE NAOWALK_SIM_GNUPLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   naowalk_warnings(naowalk-sim)

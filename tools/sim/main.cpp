@@ -6,6 +6,9 @@
 //               [--push-phase S] [--push-direction left|support|swing] [--tilt RAD]
 //               [--physics-dt 0.001] [--period 0.01] [--realtime] [--no-figures]
 //               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
+//               [--video FILE.mp4] [--camera follow|side|front] [--frames N [--frames-at even|events]
+//               [--frames-file FILE.png]]   (issue 16: a rendered video / frame sheet of the run; lock-step only;
+//               tilt-release and push-walk-on-spot then run once, as scenarios, with --balance or both)
 //   naowalk-sim --list                    the built-in scenarios
 //   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep [--balance B] [--threads N]
 //               [--no-tilt-search]
@@ -23,6 +26,7 @@
 // Outputs in --out (default out/sim/<scenario>): metrics.json, trace.csv, com_lateral.png, roll_rate.png,
 // step_timing.png (gnuplot, when installed). One summary line on stdout.
 #include "naowalk/module/config.hpp"
+#include "naowalk/sim/run_recorder.hpp"
 #include "naowalk/sim/scenario.hpp"
 #include "naowalk/sim/sim_parameters.hpp"
 
@@ -114,7 +118,13 @@ int main(int argc, char** argv) {
       ("no-figures", "do not run gnuplot")
       ("threads", po::value<int>(), "push-sweep: worker threads (default: all cores)")
       ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
-      ("verbose", "print the in-process module's messages");
+      ("verbose", "print the in-process module's messages")
+      ("video", po::value<std::string>(), "render the run headless into this .mp4 (30 fps of simulated time; ffmpeg)")
+      ("camera", po::value<std::string>()->default_value("follow"), "video/frames camera: follow | side | front")
+      ("frames", po::value<int>(), "write a PNG sheet of N frames of the run (default <out>/frames.png)")
+      ("frames-at", po::value<std::string>()->default_value("even"),
+       "frames of the sheet: even (evenly spaced) | events (push start, recovery steps, fall)")
+      ("frames-file", po::value<std::string>(), "path of the frame sheet (default <out>/frames.png)");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, opts), vm);
@@ -140,7 +150,15 @@ int main(int argc, char** argv) {
     const std::string name = vm["scenario"].as<std::string>();
     // Issue 6 experiments: in process on the closed loop (src/sim/experiments.hpp), every configuration
     // unless --balance; the module behind the socket is the other scenarios' path (and --external's).
-    if (isExperiment(name) && (name == "push-sweep" || !vm.count("external"))) {
+    // Issue 16: a video or frame sheet shows one run; the experiments' single-run scenarios then run as
+    // built-in scenarios on the module path (as with --external), the sweep and the soak are not filmed.
+    const bool record = vm.count("video") || vm.count("frames");
+    if (record && (name == "push-sweep" || name == "soak"))
+      throw std::invalid_argument("--video/--frames film one run; '" + name + "' is many runs or an hour");
+    if (record && vm.count("realtime"))
+      throw std::invalid_argument("--video/--frames need lock-step (rendering a frame takes ~60 ms, which in "
+                                  "--realtime would delay the device and change the run)");
+    if (isExperiment(name) && (name == "push-sweep" || (!vm.count("external") && !record))) {
       ExperimentCliOptions x;
       x.out_dir = vm.count("out") ? vm["out"].as<std::string>() : (fs::path("out/sim") / name).string();
       x.sim = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
@@ -263,7 +281,24 @@ int main(int argc, char** argv) {
         else if (q < l.min - 1e-3 || q > l.max + 1e-3) ++out_of_limits;
       }
     };
+    // Issue 16: the recorder observes the run read-only (RunOptions::observer); it never changes it.
+    RecordOptions rec;
+    if (vm.count("video")) rec.video_path = vm["video"].as<std::string>();
+    if (vm.count("frames")) {
+      rec.sheet_frames = vm["frames"].as<int>();
+      if (rec.sheet_frames < 1 || rec.sheet_frames > 64) throw std::invalid_argument("--frames: N must be in 1..64");
+      rec.sheet_path = vm.count("frames-file") ? vm["frames-file"].as<std::string>() : (out / "frames.png").string();
+      const std::string at = vm["frames-at"].as<std::string>();
+      if (at != "even" && at != "events") throw std::invalid_argument("--frames-at: '" + at + "' is not even|events");
+      rec.sheet_events = at == "events";
+    }
+    if (!parseCameraView(vm["camera"].as<std::string>(), rec.camera))
+      throw std::invalid_argument("--camera: '" + vm["camera"].as<std::string>() + "' is not follow|side|front");
+    rec.note = sc.name + " (" + balanceModeName(sc.balance) + ")";
+    RunRecorder recorder(rec);
+    if (recorder.active()) opt.observer = recorder.observer();
     const RunResult r = runScenario(sc, opt);
+    const RecordSummary recorded = recorder.finish();
     if (printed && tty) std::fprintf(stderr, "\n");
     if (soak) {
       const module::ModuleStatus& st = r.module_status;
@@ -319,6 +354,10 @@ int main(int argc, char** argv) {
     std::printf("  metrics: %s\n  trace:   %s\n", (out / "metrics.json").string().c_str(),
                 (out / "trace.csv").string().c_str());
     for (const std::string& f : figures) std::printf("  figure:  %s\n", f.c_str());
+    for (const std::string& m : recorded.messages) {
+      const bool failed = m.rfind("no ", 0) == 0;  // "no video: ..." — said clearly, but the run succeeded
+      std::fprintf(failed ? stderr : stdout, failed ? "naowalk-sim: %s\n" : "  %s\n", m.c_str());
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "naowalk-sim: %s\n", e.what());
