@@ -35,6 +35,17 @@ if(TARGET naowalk_sim)
   naowalk_test_dir(sim sim naowalk_sim)
   naowalk_test_dir(fault fault naowalk_sim)
 endif()
+# Rendering (issue 16): label sim. Without EGL headers the tests are built anyway and report SKIPPED (77).
+if(TARGET naowalk_render)
+  naowalk_test_dir(render sim naowalk_render)
+  get_property(naowalk_can_render GLOBAL PROPERTY NAOWALK_SIM_CAN_RENDER)
+  foreach(name test_render_frames test_render_determinism)
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+    if(naowalk_can_render)
+      target_compile_definitions(${name} PRIVATE NAOWALK_SIM_HAVE_EGL=1)
+    endif()
+  endforeach()
+endif()
 
 # The README's usage example, extracted from README.md at configure time, so it cannot drift.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
