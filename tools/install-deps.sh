@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Install the Debian 12 packages naowalk needs, and only those that are missing.
-#   tools/install-deps.sh            build + run (compiler, CMake, Eigen, Boost, MuJoCo, gnuplot)
+#   tools/install-deps.sh            build + run (compiler, CMake, Eigen, Boost, MuJoCo, gnuplot, ffmpeg, Mesa EGL)
 #   tools/install-deps.sh --dev      also the sanitizer/fuzzing toolchain (clang and its runtime)
 # Uses sudo when not run as root. Safe to run repeatedly: it does nothing when all is installed.
 set -euo pipefail
@@ -12,6 +12,9 @@ packages=(
   libboost-program-options-dev       # command-line parsing of naowalk-module and naowalk-sim
   libmujoco-dev                      # the simulated Nao (physics only; no GL needed)
   gnuplot-nox                        # figures
+  ffmpeg                             # naowalk-sim --video/--frames: encodes the rendered frames (issue 16)
+  libegl-dev libgl-dev               # EGL headers for the headless renderer; libEGL.so/libGL.so that libmujoco opens
+  libegl-mesa0 libgl1-mesa-dri       # Mesa's EGL (surfaceless platform) and llvmpipe: rendering without a display
 )
 if [[ "${1:-}" == "--dev" ]]; then
   packages+=(clang libclang-rt-14-dev)

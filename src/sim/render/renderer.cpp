@@ -194,12 +194,13 @@ struct Renderer::Impl {
                 kSupportColour);
     }
 
-    // The push: an arrow ending at its point of application, 0.03 m per N (≥ 0.25 m: it ends inside the
-    // torso between the arms, so a short one would not show).
+    // The push: an arrow ending at its point of application, 0.01 m per N within [0.2, 0.35] m (it ends
+    // inside the torso between the arms, so a short one would not show; a long one would leave the frame —
+    // the text gives the force).
     const double f = o.push_force.norm();
     if (f > 1e-9) {
       const Eigen::Vector3d point = g.torso * Eigen::Vector3d(0.0, 0.0, o.push_height);
-      const double length = std::max(0.25, 0.03 * f);
+      const double length = std::clamp(0.01 * f, 0.2, 0.35);
       connector(scene, mjGEOM_ARROW, 0.015, point - length * o.push_force / f, point, kPushColour);
     }
   }

@@ -17,7 +17,7 @@
 //     velocity, z: CoM height above the floor), joined to the CoM disc;
 //   - cyan outline: the support polygon, the convex hull of the bottom corners of the sole boxes in contact
 //     (GroundTruth::foot_contact) that lie within 5 mm of the floor — on a sole edge it shrinks to that edge;
-//   - orange arrow: a push while it acts, ending at its point of application, 0.03 m per N (≥ 0.25 m);
+//   - orange arrow: a push while it acts, ending at its point of application, 0.01 m per N within [0.2, 0.35] m;
 //   - text: scenario time, the push force, "fallen", and a caller's note.
 //
 // Cost: ~40–80 ms per 640×480 frame on Mesa's llvmpipe (software rasteriser; measured figures in the
