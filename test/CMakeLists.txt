@@ -45,7 +45,7 @@ if(TARGET naowalk_render)
       target_compile_definitions(${name} PRIVATE NAOWALK_SIM_HAVE_EGL=1)
     endif()
     # Not in the ASan+UBSan suite: the frames come from Mesa's llvmpipe (uninstrumented, JIT-compiled shaders,
-    # driver allocations kept until exit that LeakSanitizer reports as leaks) — a run there would test Mesa, not
+    # driver allocations kept until exit that LeakSanitizer can report as leaks) — a run there would test Mesa, not
     # us. The Release suite runs them; the renderer's own code is small and bounds-checked by the frame tests.
     if(NAOWALK_SANITIZE)
       set_tests_properties(${name} PROPERTIES DISABLED TRUE)

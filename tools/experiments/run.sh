@@ -4,7 +4,7 @@
 # Builds naowalk-sim, runs tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations)
 # and the push envelope (push-sweep, parallel on all cores), copies the metrics and the figures next to the
 # document (tools/experiments/results/, tools/experiments/figures/), then runs the model-sensitivity sweep
-# (model-sensitivity.sh). About 4 min on 2 cores.
+# (model-sensitivity.sh) and renders the frame sheets and videos (film.sh, ~1 min). About 5 min on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-${NAOWALK_BUILD_DIR:-build}}
@@ -26,4 +26,6 @@ for f in tilt-release/roll_rate push-walk-on-spot/com_lateral push-walk-on-spot/
   if [ -f "$out/$f.png" ]; then cp "$out/$f.png" "$fig/$(echo "$f" | tr / _).png"; fi
 done
 tools/experiments/model-sensitivity.sh "$build" >/dev/null
+# The frame sheets (figures/frames_*.png) and videos (out/experiments/videos/, not committed) of issue 16.
+tools/experiments/film.sh "$build"
 echo "results in $res, figures in $fig (numbers quoted in tools/experiments/experiments.md)"
