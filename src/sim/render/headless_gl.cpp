@@ -132,7 +132,8 @@ struct HeadlessGl::Egl {};
 
 std::unique_ptr<HeadlessGl> HeadlessGl::create(std::string& why) {
   why = "naowalk-sim was built without rendering: the EGL headers (EGL/egl.h, Debian package libegl-dev) "
-        "were missing at configure time; install them (tools/install-deps.sh) and re-run cmake";
+        "were missing at configure time or NAOWALK_SIM_RENDER was OFF; install them (tools/install-deps.sh) "
+        "and re-run cmake";
   return nullptr;
 }
 bool HeadlessGl::makeCurrent() noexcept { return false; }
