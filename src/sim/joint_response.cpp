@@ -506,9 +506,11 @@ SimParameters calibrateServos(SimParameters p, int iterations, std::ostream& log
   o.conditions = {"air"};
   o.stiffnesses = {0.8};
   o.joints = {0, 1, 2, 3, 4, 5};
-  for (int g = 0; g < 6; ++g) {
+  for (int g = 0; g < 6; ++g) {  // start from the targets themselves where the filter is off
     ServoGroup& s = p.*kLeg[g].group;
-    if (s.velocity_max <= 0.0) s.velocity_max = 1.5 * calibrationTarget(g).V;
+    const Pt2Model t = calibrationTarget(g);
+    if (s.filter_time <= 0.0) s.filter_time = t.T, s.filter_damping = t.D;
+    if (s.velocity_max <= 0.0) s.velocity_max = t.V;
   }
   for (int it = 0; it <= iterations; ++it) {
     const std::vector<JointRun> runs = runJointResponse(p, o);
@@ -518,17 +520,12 @@ SimParameters calibrateServos(SimParameters p, int iterations, std::ostream& log
       log << "  " << kLeg[r.joint].name << " T " << num(f.T) << "/" << num(t.T) << " D " << num(f.D) << "/"
           << num(t.D) << " V " << num(f.V) << "/" << num(t.V);
       if (it == iterations) continue;
+      // Fixed-point steps on the filter, damped (exponent 0.7) against overshoot: the servo behind the
+      // filter adds its own lag, so the filter's T_f, D_f and speed limit end a little off the targets.
       ServoGroup& s = p.*kLeg[r.joint].group;
-      // T ∝ 1/√kp, D ∝ c/√kp with c = kd + damping: damped updates (exponent 0.7) against overshoot.
-      const double kp_new = s.kp * std::pow(f.T / t.T, 2.0 * 0.7);
-      const double c = s.kd + s.damping;
-      const double c_new = c * std::pow(t.D / f.D, 0.7) * std::sqrt(kp_new / s.kp);
-      s.kp = kp_new;
-      // The servo's kd first; if less viscous damping than the passive estimate is needed, the passive
-      // part (an estimate, src/sim/sim_parameters.ini) gives way.
-      s.kd = std::max(0.0, c_new - s.damping);
-      s.damping = std::min(s.damping, c_new);
-      s.velocity_max *= std::pow(t.V / f.V, 0.7);
+      s.filter_time = std::clamp(s.filter_time * std::pow(t.T / f.T, 0.7), 0.002, 0.2);
+      s.filter_damping = std::clamp(s.filter_damping * std::pow(t.D / f.D, 0.7), 0.1, 5.0);
+      s.velocity_max = std::clamp(s.velocity_max * std::pow(t.V / f.V, 0.7), 0.5, 60.0);
     }
     log << "\n";
   }
@@ -542,7 +539,8 @@ void writeLegServoSections(const SimParameters& p, std::ostream& out) {
     out << "[servo_" << names[g] << "]\nkp = " << num(s.kp) << "\nkd = " << num(s.kd) << "\ntorque_max = "
         << num(s.torque_max) << "\ndamping = " << num(s.damping) << "\narmature = " << num(s.armature)
         << "\nfrictionloss = " << num(s.frictionloss) << "\nvelocity_max = " << num(s.velocity_max)
-        << "\nplay = " << num(s.play) << "\n\n";
+        << "\nplay = " << num(s.play) << "\nfilter_time = " << num(s.filter_time) << "\nfilter_damping = "
+        << num(s.filter_damping) << "\n\n";
   }
 }
 

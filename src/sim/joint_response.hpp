@@ -120,9 +120,9 @@ std::vector<JointRun> runJointResponse(const SimParameters& p, const JointRespon
 void writeJointResponse(const std::vector<JointRun>& runs, const SimParameters& p, const std::string& dir,
                         bool figures);
 
-/// Calibrate kp, kd and velocity_max of the six leg servo groups so that the air fits at stiffness 0.8
-/// match calibrationTarget (fixed-point iteration on T ∝ 1/√kp, D ∝ (kd + damping)/√kp, V ∝ velocity_max,
-/// using the left joints); the rest of `p` (armature, play, delays…) is kept. Progress lines go to `log`.
+/// Calibrate the reference filter (filter_time, filter_damping, velocity_max) of the six leg servo groups so
+/// that the air fits at stiffness 0.8 match calibrationTarget (damped fixed-point iteration, the left
+/// joints); the rest of `p` (kp, kd, play, delays…) is kept. Progress lines go to `log`.
 SimParameters calibrateServos(SimParameters p, int iterations, std::ostream& log);
 
 /// The six leg servo groups of `p` as sim_parameters.ini sections.

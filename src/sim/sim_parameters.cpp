@@ -39,6 +39,8 @@ void validateGroup(const ServoGroup& g, const std::string& n) {
   require(g.frictionloss >= 0.0, n + ".frictionloss", ">= 0", g.frictionloss);
   require(g.velocity_max >= 0.0, n + ".velocity_max", ">= 0 (0 = no limit)", g.velocity_max);
   require(g.play >= 0.0 && g.play <= 0.35, n + ".play", "in [0, 0.35] rad", g.play);
+  require(g.filter_time >= 0.0 && g.filter_time <= 1.0, n + ".filter_time", "in [0, 1] s (0 = no filter)", g.filter_time);
+  require(g.filter_damping > 0.0 && g.filter_damping <= 10.0, n + ".filter_damping", "in (0, 10]", g.filter_damping);
 }
 
 // Every ini key, bound to its struct field: one table drives parsing, so the key list cannot drift.
@@ -76,7 +78,8 @@ std::map<std::string, Setter> setters() {
         {"kp", &ServoGroup::kp},           {"kd", &ServoGroup::kd},
         {"torque_max", &ServoGroup::torque_max}, {"damping", &ServoGroup::damping},
         {"armature", &ServoGroup::armature}, {"frictionloss", &ServoGroup::frictionloss},
-        {"velocity_max", &ServoGroup::velocity_max}, {"play", &ServoGroup::play}};
+        {"velocity_max", &ServoGroup::velocity_max}, {"play", &ServoGroup::play},
+        {"filter_time", &ServoGroup::filter_time}, {"filter_damping", &ServoGroup::filter_damping}};
     for (const auto& [k, f] : fields) {
       const std::string key = "servo_" + name + "." + k;
       s[key] = [key, g, f = f](SimParameters& p, const std::string& v) { (p.*g).*f = toDouble(key, v); };

@@ -260,6 +260,7 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   hold.stiffness.fill(1.0);
   pending_ = hold;
   commands_.fill(hold);
+  for (std::size_t i = 0; i < kJointCount; ++i) servo_state_[i] = ServoState{pose[i], 0.0};
   command_head_ = 0;
   push_count_ = 0;
   fallen_ = false;
@@ -371,7 +372,8 @@ void SimRobot::physicsPeriod(const Command& applied, bool forwarded) noexcept {
     // current, so the first step can go straight to mj_step2.
     if (step > 0 || !forwarded) mj_step1(m, d);
     for (std::size_t i = 0; i < kJointCount; ++i) {
-      d->ctrl[i] = servoTorque(*servo_[i], applied.position[i], d->qpos[qpos_adr_[i]], d->qvel[dof_adr_[i]],
+      filterReference(*servo_[i], applied.position[i], params_.physics_dt, servo_state_[i]);
+      d->ctrl[i] = servoTorque(*servo_[i], servo_state_[i], d->qpos[qpos_adr_[i]], d->qvel[dof_adr_[i]],
                                applied.stiffness[i]);
     }
     mju_zero(d->qfrc_applied, m->nv);

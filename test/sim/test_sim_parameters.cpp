@@ -19,6 +19,8 @@ void checkGroup(const ServoGroup& a, const ServoGroup& b) {
   CHECK_EQ(a.frictionloss, b.frictionloss);
   CHECK_EQ(a.velocity_max, b.velocity_max);
   CHECK_EQ(a.play, b.play);
+  CHECK_EQ(a.filter_time, b.filter_time);
+  CHECK_EQ(a.filter_damping, b.filter_damping);
 }
 SimParameters parse(const std::string& text) {
   std::istringstream in(text);

@@ -37,27 +37,28 @@
 // | robot.fall_tilt              | rad       | 0.8       | ground truth "fallen": torso z-axis tilted more than this (≈ 46°), or any non-sole geom touches the floor |
 //
 //
-// Servo groups (kp, kd, torque_max, damping, armature, frictionloss, velocity_max, play). Head and arms:
-// torque_max = URDF5 effort limits (src/sim/model/README.md §6), no speed limit, no play. Legs: calibrated
-// on B-Human's PT2 fits of real joints (naowalk-sim --scenario joint-response --calibrate; the air fits at
-// Stiffness 0.8 match T within 20 %, D within ±0.1, V within 20 %), torque_max = the motor's stall torque
-// through the gear (with the URDF's nominal 3.0–3.3 N·m the hip roll reaches only 3.1 of its 5.4 rad/s),
-// play from B-Human's references (hip/knee pitch 1.4°, ankle pitch 1.0°, roll joints and HipYawPitch 1.0°:
-// no reference, the smaller one). Details in sim_parameters.ini; variants in src/sim/variants/.
+// Servo groups (kp, kd, torque_max, damping, armature, frictionloss, velocity_max, play, filter_time,
+// filter_damping). Head and arms: torque_max = URDF5 effort limits (src/sim/model/README.md §6), no filter,
+// no speed limit, no play (no real-joint fits exist for them). Legs: a reference filter calibrated on
+// B-Human's PT2 fits of real joints (naowalk-sim --scenario joint-response --calibrate; the air fits at
+// Stiffness 0.8 match T within 20 %, D within ±0.1, V within 20 %) in front of the PD that holds the robot,
+// torque_max = the motor's stall torque through the gear, play from B-Human's references (hip/knee pitch 1.4°,
+// ankle pitch 1.0°; roll joints and HipYawPitch 1.0°: no reference, the smaller one). Why: servo_model.hpp;
+// details: sim_parameters.ini; variants: src/sim/variants/.
 //
-// | group         | joints                    | kp    | kd     | torque_max | damping | armature | frictionloss | velocity_max | play    |
-// |---------------|---------------------------|-------|--------|------------|---------|----------|--------------|--------------|---------|
-// | head          | HeadYaw, HeadPitch        | 10    | 0.05   | 1.54       | 0.05    | 0.001    | 0.01         | 0            | 0       |
-// | shoulder      | L/RShoulderPitch, Roll    | 20    | 0.1    | 1.33       | 0.05    | 0.001    | 0.01         | 0            | 0       |
-// | elbow         | L/RElbowYaw, Roll         | 10    | 0.05   | 1.53       | 0.05    | 0.001    | 0.01         | 0            | 0       |
-// | wrist         | L/RWristYaw               | 2     | 0.01   | 0.4075     | 0.01    | 0.0005   | 0.002        | 0            | 0       |
-// | hand          | L/RHand                   | 1     | 0.01   | 0.292      | 0.01    | 0.0005   | 0.002        | 0            | 0       |
-// | hip_yaw_pitch | HipYawPitch (both halves) | 70.62 | 0.5845 | 11.97      | 0.2     | 0.0035   | 0.03         | 6.222        | 0.01745 |
-// | hip_roll      | L/RHipRoll                | 86.38 | 1.57   | 11.97      | 0.2     | 0.0035   | 0.03         | 6.991        | 0.01745 |
-// | hip_pitch     | L/RHipPitch               | 94.55 | 1.187  | 7.78       | 0.2     | 0.0015   | 0.03         | 33.55        | 0.02443 |
-// | knee_pitch    | L/RKneePitch              | 42.54 | 0.2168 | 7.78       | 0.2     | 0.0015   | 0.03         | 13.47        | 0.02443 |
-// | ankle_pitch   | L/RAnklePitch             | 10.54 | 0.02225| 7.78       | 0.1751  | 0.0015   | 0.03         | 11.48        | 0.01745 |
-// | ankle_roll    | L/RAnkleRoll              | 29.59 | 0.2471 | 11.97      | 0.2     | 0.0035   | 0.03         | 6.387        | 0.01745 |
+// | group         | joints            | kp  | kd  | torque_max | damping | armature | frictionloss | velocity_max | play    | filter_time | filter_damping |
+// |---------------|-------------------|-----|-----|------------|---------|----------|--------------|--------------|---------|-------------|----------------|
+// | head          | HeadYaw, Pitch    | 10  | 0.05| 1.54       | 0.05    | 0.001    | 0.01         | 0            | 0       | 0           | 1              |
+// | shoulder      | L/RShoulder*      | 20  | 0.1 | 1.33       | 0.05    | 0.001    | 0.01         | 0            | 0       | 0           | 1              |
+// | elbow         | L/RElbow*         | 10  | 0.05| 1.53       | 0.05    | 0.001    | 0.01         | 0            | 0       | 0           | 1              |
+// | wrist         | L/RWristYaw       | 2   | 0.01| 0.4075     | 0.01    | 0.0005   | 0.002        | 0            | 0       | 0           | 1              |
+// | hand          | L/RHand           | 1   | 0.01| 0.292      | 0.01    | 0.0005   | 0.002        | 0            | 0       | 0           | 1              |
+// | hip_yaw_pitch | HipYawPitch       | 80  | 1   | 11.97      | 0.2     | 0.0035   | 0.03         | 4.207        | 0.01745 | 0.01286     | 0.8224         |
+// | hip_roll      | L/RHipRoll        | 150 | 1.5 | 11.97      | 0.2     | 0.0035   | 0.03         | 5.266        | 0.01745 | 0.007724    | 1.537          |
+// | hip_pitch     | L/RHipPitch       | 120 | 1.2 | 7.78       | 0.2     | 0.0015   | 0.03         | 7.97         | 0.02443 | 0.008097    | 1.297          |
+// | knee_pitch    | L/RKneePitch      | 80  | 0.3 | 7.78       | 0.2     | 0.0015   | 0.03         | 7.4          | 0.02443 | 0.012       | 0.758          |
+// | ankle_pitch   | L/RAnklePitch     | 80  | 0.3 | 7.78       | 0.2     | 0.0015   | 0.03         | 8.21         | 0.01745 | 0.01624     | 0.6829         |
+// | ankle_roll    | L/RAnkleRoll      | 80  | 0.3 | 11.97      | 0.2     | 0.0035   | 0.03         | 5.328        | 0.01745 | 0.01311     | 0.7893         |
 #pragma once
 
 #include <cstdint>
@@ -74,8 +75,10 @@ struct ServoGroup {
   double damping = 0.2;        ///< N·m·s/rad, passive
   double armature = 0.002;     ///< kg·m²
   double frictionloss = 0.03;  ///< N·m
-  double velocity_max = 0.0;   ///< rad/s, no-load speed of the torque–speed line; 0 = no limit
+  double velocity_max = 0.0;   ///< rad/s, speed limit of the reference filter; 0 = none
   double play = 0.0;           ///< rad, gear backlash (total width of the dead zone)
+  double filter_time = 0.0;    ///< s, T_f of the motor board's reference filter (servo_model.hpp); 0 = none
+  double filter_damping = 1.0; ///< –, D_f of that filter
 };
 
 struct SimParameters {
@@ -91,12 +94,12 @@ struct SimParameters {
   ServoGroup wrist{2.0, 0.01, 0.4075, 0.01, 0.0005, 0.002};
   ServoGroup hand{1.0, 0.01, 0.292, 0.01, 0.0005, 0.002};
   // legs (left and right share a group: the targets are the mean of both sides)
-  ServoGroup hip_yaw_pitch{70.62, 0.5845, 11.97, 0.2, 0.0035, 0.03, 6.222, 0.01745};
-  ServoGroup hip_roll{86.38, 1.57, 11.97, 0.2, 0.0035, 0.03, 6.991, 0.01745};
-  ServoGroup hip_pitch{94.55, 1.187, 7.78, 0.2, 0.0015, 0.03, 33.55, 0.02443};
-  ServoGroup knee_pitch{42.54, 0.2168, 7.78, 0.2, 0.0015, 0.03, 13.47, 0.02443};
-  ServoGroup ankle_pitch{10.54, 0.02225, 7.78, 0.1751, 0.0015, 0.03, 11.48, 0.01745};
-  ServoGroup ankle_roll{29.59, 0.2471, 11.97, 0.2, 0.0035, 0.03, 6.387, 0.01745};
+  ServoGroup hip_yaw_pitch{80, 1, 11.97, 0.2, 0.0035, 0.03, 4.207, 0.01745, 0.01286, 0.8224};
+  ServoGroup hip_roll{150, 1.5, 11.97, 0.2, 0.0035, 0.03, 5.266, 0.01745, 0.007724, 1.537};
+  ServoGroup hip_pitch{120, 1.2, 7.78, 0.2, 0.0015, 0.03, 7.97, 0.02443, 0.008097, 1.297};
+  ServoGroup knee_pitch{80, 0.3, 7.78, 0.2, 0.0015, 0.03, 7.4, 0.02443, 0.012, 0.758};
+  ServoGroup ankle_pitch{80, 0.3, 7.78, 0.2, 0.0015, 0.03, 8.21, 0.01745, 0.01624, 0.6829};
+  ServoGroup ankle_roll{80, 0.3, 11.97, 0.2, 0.0035, 0.03, 5.328, 0.01745, 0.01311, 0.7893};
   // sensor noise
   double gyro_noise = 0.005;
   double accelerometer_noise = 0.05;

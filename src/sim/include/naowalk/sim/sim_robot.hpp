@@ -28,6 +28,7 @@
 // GroundTruth::physics_warning and the robot counts as fallen.
 #pragma once
 
+#include "naowalk/sim/servo_model.hpp"
 #include "naowalk/sim/sim_parameters.hpp"
 #include "naowalk/types.hpp"
 
@@ -202,6 +203,7 @@ class SimRobot {
   // state
   Command pending_{};
   std::array<Command, kMaxDelay + 1> commands_{};
+  std::array<ServoState, kJointCount> servo_state_{};  // the servos' reference filters (servo_model.hpp)
   int command_head_ = 0;
   std::array<RawSensors, kMaxDelay + 1> samples_{};
   int sample_head_ = 0;
