@@ -45,7 +45,8 @@ if(TARGET naowalk::module)
     ${CMAKE_CURRENT_SOURCE_DIR}/scenario_runner.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/scenario_outputs.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/experiments.cpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/experiments.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp)
   target_link_libraries(naowalk_sim PUBLIC naowalk::module)
   target_compile_definitions(naowalk_sim PUBLIC NAOWALK_SIM_HAS_SERVER=1)
 endif()
