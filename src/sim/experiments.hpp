@@ -31,7 +31,8 @@
 // the swing side, `phase` s after the first support exchange at or after `earliest`; plus the fixed-pose
 // standing robot (no controller; pushed at 0.5 s; the same value for every phase, "support" = toward −y,
 // "swing" = toward +y — the standing robot is symmetric). Survival: no fall within `survive` s after the
-// push. Tasks run in parallel on std::threads (one ClosedLoop each), with a progress bar on stderr.
+// push. Each cell (configuration × direction × phase) is one run of the push-sweep (experiment_sweeps.hpp):
+// the cells run in parallel on the sweep's thread pool, or sharded across machines.
 #pragma once
 
 #include "closed_loop.hpp"
@@ -170,9 +171,25 @@ struct Envelope {
   double mean(const std::string& configuration, const std::string& direction = "") const;
 };
 
+/// One cell of the envelope.
+struct EnvelopeTask {
+  std::string configuration;  ///< fixed | open | avc | timing | both
+  LoopPush::Direction direction;
+  double phase;
+};
+/// The cells in their fixed order: for each direction (support, swing) the fixed pose (if included), then
+/// each configuration of o.modes with each phase of o.phases. Throws on a bad resolution / max_impulse.
+std::vector<EnvelopeTask> envelopeTasks(const EnvelopeOptions& o);
+/// The bisection of one cell on `loop`; `tick` after each simulated push.
+EnvelopeCell envelopeCell(ClosedLoop& loop, const EnvelopeTask& t, const EnvelopeOptions& o,
+                          const std::function<void()>& tick);
+/// The most pushes one cell's bisection takes (scales the progress bar).
+int envelopeCellSteps(const EnvelopeOptions& o);
+
 /// Does the robot survive a push of `impulse` N·s? (one run; exposed for tests and tools)
 bool survivesPush(ClosedLoop& loop, const std::string& configuration, LoopPush::Direction direction,
                   double phase, double impulse, const EnvelopeOptions& o);
+/// Every cell on the sweep's thread pool (o.threads, o.progress), in envelopeTasks order.
 Envelope pushEnvelope(const SimParameters& sim, const EnvelopeOptions& o);
 
 // ------------------------------------------------------------------ output
@@ -184,38 +201,7 @@ std::string toJson(const PushWalkMetrics& m);
 std::string envelopeJson(const Envelope& e);
 /// A Markdown table (rows: configuration × direction, columns: phases, mean) and the both/open ratios.
 std::string envelopeMarkdown(const Envelope& e);
-
-// ------------------------------------------------------------------ naowalk-sim entry point
-
-/// What `naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep` runs in process (no socket).
-/// | name     | unit | default | meaning                                                                |
-/// |----------|------|---------|------------------------------------------------------------------------|
-/// | out_dir  |      | –       | output directory (created)                                            |
-/// | balance  |      | all     | one configuration (has_balance), else every one the experiment compares |
-/// | tilt     | rad  | 0.1     | tilt-release: initial tilt (≤ 0: default)                              |
-/// | impulse  | N·s  | 3.0     | push-walk-on-spot: push impulse (NaN: default)                         |
-/// | seconds  | s    | default | run length (≤ 0: the experiment's default)                             |
-/// | threads  | –    | 0       | push-sweep worker threads (0: all cores)                               |
-/// | figures  | bool | true    | draw the PNGs with gnuplot when it is installed                         |
-struct ExperimentCliOptions {
-  std::string out_dir = ".";
-  bool has_balance = false;
-  BalanceMode balance = BalanceMode::Open;
-  double tilt = 0.0;
-  double impulse = 3.0;
-  double seconds = 0.0;
-  int threads = 0;
-  bool figures = true;
-  bool tilt_search = true;  ///< tilt-release: also bisect the largest recoverable tilt per configuration
-  SimParameters sim;
-  WalkingEngine::Parameters engine;
-};
-/// Is `name` one of the experiments above?
-bool isExperiment(const std::string& name);
-/// Run it: writes metrics.json (the keys at the top level for the configuration with the
-/// controller — avc / both — or the one given, every configuration under "configurations"),
-/// trace_<configuration>.csv, the figures, and for push-sweep envelope.json and envelope.md. Prints a
-/// summary on stdout. Returns 0. Throws on bad options or I/O errors.
-int runExperimentCli(const std::string& name, const ExperimentCliOptions& o);
+/// A metric for the JSON outputs: %.6g, null if not finite.
+std::string jsonMetric(double v);
 
 }  // namespace naowalk::sim

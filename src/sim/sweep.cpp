@@ -343,9 +343,8 @@ void runSweepTo(const Sweep& sweep, const SweepReport& report, const SweepRunOpt
   r << (results.empty() ? "]\n}\n" : "\n  ]\n}\n");
   writeTextFile(out / kResults, r.str());
   writeTextFile(out / kManifest, m.str());  // last: a shard directory with a manifest is complete
-  std::printf("%s shard %s: %zu of %zu runs in %.0f s wall -> %s (merge: naowalk-sim --merge DIR... --out DIR)\n",
-              sweep.name().c_str(), shard.text().c_str(), results.size(), keys.size(), wall,
-              (out / kManifest).string().c_str());
+  std::printf("%s shard %s: %zu of %zu runs in %.0f s wall, written to %s\n", sweep.name().c_str(),
+              shard.text().c_str(), results.size(), keys.size(), wall, out.string().c_str());
 }
 
 // ------------------------------------------------------------------ merge

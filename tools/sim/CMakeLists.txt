@@ -6,6 +6,9 @@ if(TARGET naowalk_sim AND TARGET naowalk::module)
   target_link_libraries(naowalk-sim PRIVATE naowalk_sim naowalk::module Boost::program_options)
   # The gnuplot scripts next to this file (override at run time with $NAOWALK_SIM_GNUPLOT_DIR).
   target_compile_definitions(naowalk-sim PRIVATE NAOWALK_SIM_GNUPLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  # The model-sensitivity variants (override at run time with --variants FILE).
+  target_compile_definitions(naowalk-sim PRIVATE
+    NAOWALK_SIM_VARIANTS_PATH="${PROJECT_SOURCE_DIR}/tools/experiments/model-variants.ini")
   naowalk_warnings(naowalk-sim)
   install(TARGETS naowalk-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -7,11 +7,17 @@
 //               [--physics-dt 0.001] [--period 0.01] [--realtime] [--no-figures]
 //               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
 //   naowalk-sim --list                    the built-in scenarios
-//   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep [--balance B] [--threads N]
-//               [--no-tilt-search]
+//   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity [--balance B]
+//               [--threads N] [--no-tilt-search] [--phases LIST] [--resolution NS] [--variants FILE]
+//               [--scan-impulses FROM:STEP:TO] [--shard K/N]
 //               the issue-6 experiments, in process on the closed loop (every configuration unless
 //               --balance); tilt-release also bisects the largest recoverable tilt (unless
-//               --no-tilt-search); push-sweep writes envelope.json, envelope.md and envelope.png
+//               --no-tilt-search); push-sweep writes envelope.json, envelope.md and envelope.png;
+//               model-sensitivity reruns tilt-release and push-walk-on-spot for each model variant of
+//               FILE. Each is a sweep (src/sim/experiment_sweeps.hpp): --shard K/N runs part K of N of its
+//               run list and writes a shard directory instead of the outputs
+//   naowalk-sim --merge DIR... --out DIR  the shard directories of one sweep into its outputs, the same
+//               bytes as the unsharded run
 //   naowalk-sim --scenario soak [--seconds 3600] [--seed N]   the soak (tools/soak.sh): no trace, a cycle log,
 //               random control traffic; prints a SOAK summary and exits 3 if any soak criterion fails
 //
@@ -26,7 +32,7 @@
 #include "naowalk/sim/scenario.hpp"
 #include "naowalk/sim/sim_parameters.hpp"
 
-#include "../../src/sim/experiments.hpp"  // tilt-release, push-walk-on-spot, push-sweep (issue 6)
+#include "../../src/sim/experiment_sweeps.hpp"  // tilt-release, push-walk-on-spot, push-sweep, model-sensitivity
 
 #include <boost/program_options.hpp>
 
@@ -38,6 +44,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -80,6 +87,24 @@ std::vector<std::string> drawFigures(const fs::path& out, const std::string& tit
   return written;
 }
 
+/// "0,0.05,0.1": the push-sweep phases [s], each finite, >= 0 and given once.
+std::vector<double> parsePhases(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v) || v < 0.0 || v > 1.0)
+      throw std::invalid_argument("--phases '" + text + "': '" + item + "' is not a phase in [0, 1] s");
+    for (double p : out)
+      if (p == v) throw std::invalid_argument("--phases '" + text + "': " + item + " is given twice");
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::invalid_argument("--phases: give at least one phase");
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,7 +137,14 @@ int main(int argc, char** argv) {
       ("period", po::value<double>(), "control period [s] (default 0.01; 0.012 for a V6 with LoLA)")
       ("realtime", "pace the device by the wall clock (default: lock-step, deterministic)")
       ("no-figures", "do not run gnuplot")
-      ("threads", po::value<int>(), "push-sweep: worker threads (default: all cores)")
+      ("threads", po::value<int>(), "sweeps: worker threads (default: all cores)")
+      ("shard", po::value<std::string>(), "sweeps: run part K of N of the run list (K/N, 1 <= K <= N) and write a shard directory")
+      ("merge", po::value<std::vector<std::string>>()->multitoken(),
+       "merge the shard directories DIR... of one sweep into --out (what the unsharded run writes)")
+      ("phases", po::value<std::string>(), "push-sweep: push phases after the support exchange [s], comma-separated")
+      ("resolution", po::value<double>(), "push-sweep: bisection resolution [N s] (default 0.05)")
+      ("variants", po::value<std::string>(), "model-sensitivity: the variants file (default tools/experiments/model-variants.ini)")
+      ("scan-impulses", po::value<std::string>(), "model-sensitivity: impulses tried FROM:STEP:TO [N s] (default 2.0:0.1:4.0)")
       ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
       ("verbose", "print the in-process module's messages");
   po::variables_map vm;
@@ -138,13 +170,24 @@ int main(int argc, char** argv) {
 
   try {
     const std::string name = vm["scenario"].as<std::string>();
+    if (vm.count("merge")) {
+      if (!vm.count("out")) throw std::invalid_argument("--merge: give the output directory with --out DIR");
+      std::vector<fs::path> dirs;
+      for (const std::string& d : vm["merge"].as<std::vector<std::string>>()) dirs.emplace_back(d);
+      mergeShards(dirs, vm["out"].as<std::string>(), !vm.count("no-figures"), experimentReport);
+      return 0;
+    }
+    const bool experiment = isExperiment(name) && (name == "push-sweep" || name == "model-sensitivity" || !vm.count("external"));
+    if (vm.count("shard") && !experiment)
+      throw std::invalid_argument("--shard: '" + name + "' is not a sweep run in process (sweeps: tilt-release, "
+                                  "push-walk-on-spot, push-sweep, model-sensitivity; not with --external)");
     // Issue 6 experiments: in process on the closed loop (src/sim/experiments.hpp), every configuration
     // unless --balance; the module behind the socket is the other scenarios' path (and --external's).
-    if (isExperiment(name) && (name == "push-sweep" || !vm.count("external"))) {
+    if (experiment) {
       ExperimentCliOptions x;
       x.out_dir = vm.count("out") ? vm["out"].as<std::string>() : (fs::path("out/sim") / name).string();
-      x.sim = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
-                                                           : defaultParametersPath());
+      x.sim_parameters_path = vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>() : defaultParametersPath();
+      x.sim = loadSimParameters(x.sim_parameters_path);
       if (vm.count("seed")) x.sim.seed = vm["seed"].as<std::uint64_t>();
       if (vm.count("config")) x.engine = module::loadConfigFile(vm["config"].as<std::string>()).engine;
       if (vm.count("balance")) {
@@ -156,6 +199,18 @@ int main(int argc, char** argv) {
       if (vm.count("push-impulse")) x.impulse = vm["push-impulse"].as<double>();
       if (vm.count("seconds")) x.seconds = vm["seconds"].as<double>();
       if (vm.count("threads")) x.threads = vm["threads"].as<int>();
+      if (vm.count("shard")) {
+        x.shard = parseShard(vm["shard"].as<std::string>());
+        x.sharded = true;
+      }
+      if (vm.count("phases")) x.phases = parsePhases(vm["phases"].as<std::string>());
+      if (vm.count("resolution")) {
+        x.resolution = vm["resolution"].as<double>();
+        if (!(x.resolution > 0.0)) throw std::invalid_argument("--resolution: must be > 0 N s");
+      }
+      x.variants_path = vm.count("variants") ? vm["variants"].as<std::string>() : std::string(NAOWALK_SIM_VARIANTS_PATH);
+      if (vm.count("scan-impulses")) x.scan = parseImpulseScan(vm["scan-impulses"].as<std::string>());
+      x.progress = ::isatty(2) != 0;
       x.figures = !vm.count("no-figures");
       x.tilt_search = !vm.count("no-tilt-search");
       return runExperimentCli(name, x);

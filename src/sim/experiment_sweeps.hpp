@@ -1,0 +1,76 @@
+// naowalk-sim's in-process experiments (experiments.hpp, model_sensitivity.hpp) as sweeps (sweep.hpp):
+// every one is a list of independent runs, run on the thread pool, or a part of it with --shard K/N, and
+// merged with --merge. The run lists, in their fixed order (run i goes to shard (i mod N) + 1):
+//
+// | sweep             | one run                                              | run list (order)                         |
+// |-------------------|------------------------------------------------------|------------------------------------------|
+// | tilt-release      | one configuration: the release (trace) and, unless --no-tilt-search, the bisection of the largest recoverable tilt | open, avc (or the --balance one) |
+// | push-walk-on-spot | one configuration: the push while walking (trace)     | open, avc, timing, both (or --balance)   |
+// | push-sweep        | one envelope cell: the impulse bisection              | direction support, then swing; in each the fixed pose, then each configuration (open, avc, timing, both or --balance) with each phase (--phases) |
+// | model-sensitivity | one model variant: tilt-release open and avc, the impulse scan of open, avc, both, and avc and both at open's falling impulse | the variants in the order of the variants file |
+//
+// Hence for N shards: push-sweep's 42 default cells go 14 to each of 3 shards; tilt-release has 2 runs, so
+// shards beyond the second are empty (valid, merged like the others).
+#pragma once
+
+#include "experiments.hpp"
+#include "model_sensitivity.hpp"
+#include "sweep.hpp"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace naowalk::sim {
+
+/// What `naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity` runs in
+/// process (no socket).
+/// | name          | unit | default | meaning                                                                |
+/// |---------------|------|---------|------------------------------------------------------------------------|
+/// | out_dir       |      | –       | output directory (created)                                            |
+/// | balance       |      | all     | one configuration (has_balance), else every one the experiment compares |
+/// | tilt          | rad  | 0.1     | tilt-release, model-sensitivity: initial tilt (≤ 0: default)           |
+/// | impulse       | N·s  | 3.0     | push-walk-on-spot: push impulse (NaN: default)                         |
+/// | seconds       | s    | default | run length of tilt-release and push-walk-on-spot (≤ 0: the default)     |
+/// | phases        | s    | default | push-sweep: push phases (empty: EnvelopeOptions' five)                  |
+/// | resolution    | N·s  | 0.05    | push-sweep: bisection resolution (≤ 0: default)                        |
+/// | variants_path |      | –       | model-sensitivity: the variants file (model_sensitivity.hpp)           |
+/// | scan          | N·s  | 2:0.1:4 | model-sensitivity: the impulse scan                                    |
+/// | threads       | –    | 0       | worker threads of the sweep's pool (0: all cores)                      |
+/// | sharded/shard |      | no      | run only shard K/N of the run list and write the shard files           |
+/// | figures       | bool | true    | draw the PNGs with gnuplot when it is installed                         |
+/// | sim_parameters_path | | –      | the file `sim` was read from (its keys go into the shard manifest)      |
+struct ExperimentCliOptions {
+  std::string out_dir = ".";
+  bool has_balance = false;
+  BalanceMode balance = BalanceMode::Open;
+  double tilt = 0.0;
+  double impulse = 3.0;
+  double seconds = 0.0;
+  std::vector<double> phases;
+  double resolution = 0.0;
+  std::string variants_path;
+  ImpulseScan scan;
+  int threads = 0;
+  bool sharded = false;
+  Shard shard;
+  bool progress = true;
+  bool figures = true;
+  bool tilt_search = true;  ///< tilt-release: also bisect the largest recoverable tilt per configuration
+  std::string sim_parameters_path;
+  SimParameters sim;
+  WalkingEngine::Parameters engine;
+};
+
+/// Is `name` one of the in-process experiments above?
+bool isExperiment(const std::string& name);
+/// Run it (or its shard): tilt-release and push-walk-on-spot write metrics.json (the keys at the top
+/// level for the configuration with the controller — avc / both — or the one given, every configuration
+/// under "configurations"), trace_<configuration>.csv and the figures; push-sweep metrics.json,
+/// envelope.json, envelope.md, envelope.csv, envelope.png; model-sensitivity metrics.json and
+/// model-sensitivity.md. Prints a summary on stdout. Returns 0. Throws on bad options or I/O errors.
+int runExperimentCli(const std::string& name, const ExperimentCliOptions& o);
+/// The report that writes an experiment's outputs from its runs' results (empty if `name` is none).
+SweepReport experimentReport(const std::string& name);
+
+}  // namespace naowalk::sim
