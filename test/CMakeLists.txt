@@ -35,6 +35,15 @@ if(TARGET naowalk_sim)
   naowalk_test_dir(sim sim naowalk_sim)
   naowalk_test_dir(fault fault naowalk_sim)
 endif()
+# Sweeps across machines through naowalk-sim itself (test/sim/sweep-shards.sh): 3 shards + merge == the
+# unsharded run, byte for byte, for push-sweep, tilt-release and model-sensitivity on small grids; refusals.
+if(TARGET naowalk-sim)
+  add_test(NAME sim_sweep_shards
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/sweep-shards.sh $<TARGET_FILE:naowalk-sim>
+      ${CMAKE_CURRENT_BINARY_DIR}/sweep-shards)
+  set_tests_properties(sim_sweep_shards PROPERTIES LABELS sim TIMEOUT ${naowalk_test_timeout}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
 
 # The README's usage example, extracted from README.md at configure time, so it cannot drift.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
