@@ -8,8 +8,8 @@
 // timing alone fall, avc and both survive (asserted). The regular pace: avc 2.24 s after the push, both
 // 2.57 s (three edge-bound delays, the first the 0.5 s cap while the robot hangs on a sole edge) —
 // pinned, not met; at 3 N·s both is not faster than avc alone. The margin is thin: in 0.1 N·s steps open
-// loop falls from 3.0, avc and both from 3.1 N·s (model-sensitivity.sh: -0.1 … +0.5 N·s over 14 servo,
-// contact and delay variants), so a model change can move 3 N·s out of the window.
+// loop falls from 3.0, avc and both from 3.1 N·s (--scenario model-sensitivity: -0.1 … +0.5 N·s over 14
+// servo, contact and delay variants), so a model change can move 3 N·s out of the window.
 // Undisturbed, the step-timing rule is silent (asserted).
 #include "check.hpp"
 

@@ -8,8 +8,8 @@
 // reduction misses 0.80 by 0.01 at the 0.1 rad tilt (0.82 – 0.86 at 0.05, 0.15, 0.2 rad), and the
 // open-loop robot settles in 1.1 s instead of oscillating ≥ 2.5 s (it rocks as a rigid body with inelastic
 // edge impacts, without the real robot's lightly damped compliant sway; no servo, contact or delay variant
-// of model-sensitivity.sh rocks longer than 2.2 s). The checks sit just below the measured values so that a
-// regression shows.
+// of the model sensitivity (tools/experiments/model-variants.ini) rocks longer than 2.2 s). The checks sit
+// just below the measured values so that a regression shows.
 #include "check.hpp"
 
 #include "../../src/sim/experiments.hpp"

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Regenerate every number and figure of tools/experiments/experiments.md (issue 6) in one command:
 #   tools/experiments/run.sh [build-dir]        (default: build)
-# Builds naowalk-sim, runs tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations)
-# and the push envelope (push-sweep, parallel on all cores), copies the metrics and the figures next to the
-# document (tools/experiments/results/, tools/experiments/figures/), then runs the model-sensitivity sweep
-# (model-sensitivity.sh). About 4 min on 2 cores.
+# Builds naowalk-sim, runs tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations),
+# the push envelope (push-sweep) and the model sensitivity (model-sensitivity over the variants of
+# tools/experiments/model-variants.ini), each a sweep on all cores, and copies the metrics and the figures
+# next to the document (tools/experiments/results/, tools/experiments/figures/). About 4 min on 2 cores.
+# Across machines: run the sweeps with --shard K/N and merge them (README "Sweeps on many machines").
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-${NAOWALK_BUILD_DIR:-build}}
@@ -16,14 +17,15 @@ trap 'rm -rf "$out"' EXIT
 "$sim" --scenario tilt-release --out "$out"/tilt-release
 "$sim" --scenario push-walk-on-spot --push-impulse 3.0 --out "$out"/push-walk-on-spot
 "$sim" --scenario push-sweep --out "$out"/push-sweep
+"$sim" --scenario model-sensitivity --out "$out"/model-sensitivity >/dev/null
 res=tools/experiments/results
 fig=tools/experiments/figures
 mkdir -p "$res" "$fig"
 cp "$out"/tilt-release/metrics.json "$res"/tilt-release.json
 cp "$out"/push-walk-on-spot/metrics.json "$res"/push-walk-on-spot.json
 cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
+cp "$out"/model-sensitivity/model-sensitivity.md "$res"/
 for f in tilt-release/roll_rate push-walk-on-spot/com_lateral push-walk-on-spot/step_timing push-sweep/envelope; do
   if [ -f "$out/$f.png" ]; then cp "$out/$f.png" "$fig/$(echo "$f" | tr / _).png"; fi
 done
-tools/experiments/model-sensitivity.sh "$build" >/dev/null
 echo "results in $res, figures in $fig (numbers quoted in tools/experiments/experiments.md)"
