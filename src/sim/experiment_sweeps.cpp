@@ -326,6 +326,7 @@ EnvelopeOptions envelopeOptions(const ExperimentCliOptions& o) {
   if (o.has_balance) e.modes = {o.balance};
   if (!o.phases.empty()) e.phases = o.phases;
   if (o.resolution > 0.0) e.resolution = o.resolution;
+  if (o.survive > 0.0) e.survive = o.survive;
   return e;
 }
 

@@ -34,6 +34,7 @@ namespace naowalk::sim {
 /// | seconds       | s    | default | run length of tilt-release and push-walk-on-spot (≤ 0: the default)     |
 /// | phases        | s    | default | push-sweep: push phases (empty: EnvelopeOptions' five)                  |
 /// | resolution    | N·s  | 0.05    | push-sweep: bisection resolution (≤ 0: default)                        |
+/// | survive       | s    | 3       | push-sweep: survived = no fall within this after the push (≤ 0: default) |
 /// | variants_path |      | –       | model-sensitivity: the variants file (model_sensitivity.hpp)           |
 /// | scan          | N·s  | 2:0.1:4 | model-sensitivity: the impulse scan                                    |
 /// | threads       | –    | 0       | worker threads of the sweep's pool (0: all cores)                      |
@@ -49,6 +50,7 @@ struct ExperimentCliOptions {
   double seconds = 0.0;
   std::vector<double> phases;
   double resolution = 0.0;
+  double survive = 0.0;
   std::string variants_path;
   ImpulseScan scan;
   int threads = 0;

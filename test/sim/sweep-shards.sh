@@ -3,10 +3,10 @@
 # run as 3 shards and merged, writes exactly the bytes of the unsharded run; malformed --shard values and
 # shards that do not belong together are refused with a clear message.
 #
-# The grids are small so the test stays short under the sanitizers (~15x slower): push-sweep with one
-# configuration, one phase and a 2 N·s bisection (3 pushes per cell; 4 cells: 2 in shard 1, 1 each in shards 2 and 3);
-# tilt-release without the tilt search, 2 s runs (2 configurations: shard 3 is empty); model-sensitivity with
-# two variants, one impulse and 3 s runs (shard 3 empty). Figures are off: gnuplot's PNGs are not part of the
+# The grids are small so the test stays short under the sanitizers: push-sweep with one configuration, one
+# phase, a 2 N·s bisection and 1 s survival (3 pushes per cell; 4 cells: 2 in shard 1, 1 each in shards 2
+# and 3); tilt-release without the tilt search, 2 s runs (2 configurations: shard 3 is empty);
+# model-sensitivity with two variants, one impulse and 3 s runs (shard 3 empty). Figures are off: gnuplot's PNGs are not part of the
 # comparison (the merge redraws them from the merged data when they are on).
 set -euo pipefail
 sim=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")  # absolute: the script changes directory
@@ -58,7 +58,7 @@ sweep() {
   echo "$name: 3 shards merged == unsharded, byte for byte: $(tr '\n' ' ' <"$name".whole.files)($((SECONDS - t0)) s)"
 }
 
-sweep push-sweep --scenario push-sweep --balance both --phases 0.1 --resolution 2 --threads 2
+sweep push-sweep --scenario push-sweep --balance both --phases 0.1 --resolution 2 --survive 1 --threads 2
 sweep tilt-release --scenario tilt-release --no-tilt-search --seconds 2 --threads 2
 printf '[default]\n\n[delay 3 cycles]\ntiming.delay_cycles = 3\n' >variants.ini
 sweep model-sensitivity --scenario model-sensitivity --variants variants.ini --scan-impulses 3.0:0.5:3.0 \

@@ -8,7 +8,7 @@
 //               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
 //   naowalk-sim --list                    the built-in scenarios
 //   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity [--balance B]
-//               [--threads N] [--no-tilt-search] [--phases LIST] [--resolution NS] [--variants FILE]
+//               [--threads N] [--no-tilt-search] [--phases LIST] [--resolution NS] [--survive S] [--variants FILE]
 //               [--scan-impulses FROM:STEP:TO] [--shard K/N]
 //               the issue-6 experiments, in process on the closed loop (every configuration unless
 //               --balance); tilt-release also bisects the largest recoverable tilt (unless
@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
        "merge the shard directories DIR... of one sweep into --out (what the unsharded run writes)")
       ("phases", po::value<std::string>(), "push-sweep: push phases after the support exchange [s], comma-separated")
       ("resolution", po::value<double>(), "push-sweep: bisection resolution [N s] (default 0.05)")
+      ("survive", po::value<double>(), "push-sweep: survived = no fall within this after the push [s] (default 3)")
       ("variants", po::value<std::string>(), "model-sensitivity: the variants file (default tools/experiments/model-variants.ini)")
       ("scan-impulses", po::value<std::string>(), "model-sensitivity: impulses tried FROM:STEP:TO [N s] (default 2.0:0.1:4.0)")
       ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
@@ -207,6 +208,10 @@ int main(int argc, char** argv) {
       if (vm.count("resolution")) {
         x.resolution = vm["resolution"].as<double>();
         if (!(x.resolution > 0.0)) throw std::invalid_argument("--resolution: must be > 0 N s");
+      }
+      if (vm.count("survive")) {
+        x.survive = vm["survive"].as<double>();
+        if (!(x.survive > 0.0 && x.survive <= 10.0)) throw std::invalid_argument("--survive: must be in (0, 10] s");
       }
       x.variants_path = vm.count("variants") ? vm["variants"].as<std::string>() : std::string(NAOWALK_SIM_VARIANTS_PATH);
       if (vm.count("scan-impulses")) x.scan = parseImpulseScan(vm["scan-impulses"].as<std::string>());
