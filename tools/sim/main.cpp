@@ -8,8 +8,8 @@
 //               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
 //   naowalk-sim --list                    the built-in scenarios
 //   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity [--balance B]
-//               [--threads N] [--no-tilt-search] [--phases LIST] [--resolution NS] [--survive S] [--variants FILE]
-//               [--scan-impulses FROM:STEP:TO] [--shard K/N]
+//               [--threads N] [--no-tilt-search] [--phases LIST] [--resolution NS] [--survive S]
+//               [--variants FILE] [--scan-impulses FROM:STEP:TO] [--shard K/N]
 //               the issue-6 experiments, in process on the closed loop (every configuration unless
 //               --balance); tilt-release also bisects the largest recoverable tilt (unless
 //               --no-tilt-search); push-sweep writes envelope.json, envelope.md and envelope.png;
