@@ -10,11 +10,17 @@
 //               [--frames-file FILE.png]]   (issue 16: a rendered video / frame sheet of the run; lock-step only;
 //               tilt-release and push-walk-on-spot then run once, as scenarios, with --balance or both)
 //   naowalk-sim --list                    the built-in scenarios
-//   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep [--balance B] [--threads N]
-//               [--no-tilt-search]
+//   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity [--balance B]
+//               [--threads N] [--no-tilt-search] [--phases LIST] [--resolution NS] [--survive S]
+//               [--variants FILE] [--scan-impulses FROM:STEP:TO] [--shard K/N]
 //               the issue-6 experiments, in process on the closed loop (every configuration unless
 //               --balance); tilt-release also bisects the largest recoverable tilt (unless
-//               --no-tilt-search); push-sweep writes envelope.json, envelope.md and envelope.png
+//               --no-tilt-search); push-sweep writes envelope.json, envelope.md and envelope.png;
+//               model-sensitivity reruns tilt-release and push-walk-on-spot for each model variant of
+//               FILE. Each is a sweep (src/sim/experiment_sweeps.hpp): --shard K/N runs part K of N of its
+//               run list and writes a shard directory instead of the outputs
+//   naowalk-sim --merge DIR... --out DIR  the shard directories of one sweep into its outputs, the same
+//               bytes as the unsharded run
 //   naowalk-sim --scenario soak [--seconds 3600] [--seed N]   the soak (tools/soak.sh): no trace, a cycle log,
 //               random control traffic; prints a SOAK summary and exits 3 if any soak criterion fails
 //
@@ -31,7 +37,7 @@
 #include "naowalk/sim/sim_parameters.hpp"
 
 #include "../../src/sim/joint_response.hpp"  // joint identification (issue 12)
-#include "../../src/sim/experiments.hpp"  // tilt-release, push-walk-on-spot, push-sweep (issue 6)
+#include "../../src/sim/experiment_sweeps.hpp"  // tilt-release, push-walk-on-spot, push-sweep, model-sensitivity
 
 #include <boost/program_options.hpp>
 
@@ -43,6 +49,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -116,6 +123,24 @@ int runJointResponseCli(const po::variables_map& vm) {
   return 0;
 }
 
+/// "0,0.05,0.1": the push-sweep phases [s], each finite, >= 0 and given once.
+std::vector<double> parsePhases(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v) || v < 0.0 || v > 1.0)
+      throw std::invalid_argument("--phases '" + text + "': '" + item + "' is not a phase in [0, 1] s");
+    for (double p : out)
+      if (p == v) throw std::invalid_argument("--phases '" + text + "': " + item + " is given twice");
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::invalid_argument("--phases: give at least one phase");
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -148,7 +173,15 @@ int main(int argc, char** argv) {
       ("period", po::value<double>(), "control period [s] (default 0.01; 0.012 for a V6 with LoLA)")
       ("realtime", "pace the device by the wall clock (default: lock-step, deterministic)")
       ("no-figures", "do not run gnuplot")
-      ("threads", po::value<int>(), "push-sweep: worker threads (default: all cores)")
+      ("threads", po::value<int>(), "sweeps: worker threads (default: all cores)")
+      ("shard", po::value<std::string>(), "sweeps: run part K of N of the run list (K/N, 1 <= K <= N) and write a shard directory")
+      ("merge", po::value<std::vector<std::string>>()->multitoken(),
+       "merge the shard directories DIR... of one sweep into --out (what the unsharded run writes)")
+      ("phases", po::value<std::string>(), "push-sweep: push phases after the support exchange [s], comma-separated")
+      ("resolution", po::value<double>(), "push-sweep: bisection resolution [N s] (default 0.05)")
+      ("survive", po::value<double>(), "push-sweep: survived = no fall within this after the push [s] (default 3)")
+      ("variants", po::value<std::string>(), "model-sensitivity: the variants file (default tools/experiments/model-variants.ini)")
+      ("scan-impulses", po::value<std::string>(), "model-sensitivity: impulses tried FROM:STEP:TO [N s] (default 2.0:0.1:4.0)")
       ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
       ("verbose", "print the in-process module's messages")
       ("calibrate", po::value<int>()->implicit_value(6),
@@ -183,22 +216,34 @@ int main(int argc, char** argv) {
 
   try {
     const std::string name = vm["scenario"].as<std::string>();
-    // Issue 6 experiments: in process on the closed loop (src/sim/experiments.hpp), every configuration
-    // unless --balance; the module behind the socket is the other scenarios' path (and --external's).
+    if (vm.count("merge")) {
+      if (!vm.count("out")) throw std::invalid_argument("--merge: give the output directory with --out DIR");
+      std::vector<fs::path> dirs;
+      for (const std::string& d : vm["merge"].as<std::vector<std::string>>()) dirs.emplace_back(d);
+      mergeShards(dirs, vm["out"].as<std::string>(), !vm.count("no-figures"), experimentReport);
+      return 0;
+    }
     if (name == "joint-response") return runJointResponseCli(vm);
     // Issue 16: a video or frame sheet shows one run; the experiments' single-run scenarios then run as
-    // built-in scenarios on the module path (as with --external), the sweep and the soak are not filmed.
+    // built-in scenarios on the module path (as with --external), the sweeps and the soak are not filmed.
     const bool record = vm.count("video") || vm.count("frames");
-    if (record && (name == "push-sweep" || name == "soak"))
-      throw std::invalid_argument("--video/--frames film one run; '" + name + "' is many runs or an hour");
+    if (record && name == "soak") throw std::invalid_argument("--video/--frames film one run; 'soak' is an hour");
     if (record && vm.count("realtime"))
       throw std::invalid_argument("--video/--frames need lock-step (rendering a frame takes ~60 ms, which in "
                                   "--realtime would delay the device and change the run)");
-    if (isExperiment(name) && (name == "push-sweep" || (!vm.count("external") && !record))) {
+    const bool experiment = isExperiment(name) && (name == "push-sweep" || name == "model-sensitivity" || !vm.count("external"));
+    if (vm.count("shard") && !experiment)
+      throw std::invalid_argument("--shard: '" + name + "' is not a sweep run in process (sweeps: tilt-release, "
+                                  "push-walk-on-spot, push-sweep, model-sensitivity; not with --external)");
+    // Issue 6 experiments: in process on the closed loop (src/sim/experiments.hpp), every configuration
+    // unless --balance; the module behind the socket is the other scenarios' path (and --external's).
+    if (record && experiment && (name == "push-sweep" || name == "model-sensitivity"))
+      throw std::invalid_argument("--video/--frames film one run; '" + name + "' is many runs");
+    if (experiment && !record) {
       ExperimentCliOptions x;
       x.out_dir = vm.count("out") ? vm["out"].as<std::string>() : (fs::path("out/sim") / name).string();
-      x.sim = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
-                                                           : defaultParametersPath());
+      x.sim_parameters_path = vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>() : defaultParametersPath();
+      x.sim = loadSimParameters(x.sim_parameters_path);
       if (vm.count("seed")) x.sim.seed = vm["seed"].as<std::uint64_t>();
       if (vm.count("config")) x.engine = module::loadConfigFile(vm["config"].as<std::string>()).engine;
       if (vm.count("balance")) {
@@ -210,6 +255,22 @@ int main(int argc, char** argv) {
       if (vm.count("push-impulse")) x.impulse = vm["push-impulse"].as<double>();
       if (vm.count("seconds")) x.seconds = vm["seconds"].as<double>();
       if (vm.count("threads")) x.threads = vm["threads"].as<int>();
+      if (vm.count("shard")) {
+        x.shard = parseShard(vm["shard"].as<std::string>());
+        x.sharded = true;
+      }
+      if (vm.count("phases")) x.phases = parsePhases(vm["phases"].as<std::string>());
+      if (vm.count("resolution")) {
+        x.resolution = vm["resolution"].as<double>();
+        if (!(x.resolution > 0.0)) throw std::invalid_argument("--resolution: must be > 0 N s");
+      }
+      if (vm.count("survive")) {
+        x.survive = vm["survive"].as<double>();
+        if (!(x.survive > 0.0 && x.survive <= 10.0)) throw std::invalid_argument("--survive: must be in (0, 10] s");
+      }
+      x.variants_path = vm.count("variants") ? vm["variants"].as<std::string>() : std::string(NAOWALK_SIM_VARIANTS_PATH);
+      if (vm.count("scan-impulses")) x.scan = parseImpulseScan(vm["scan-impulses"].as<std::string>());
+      x.progress = ::isatty(2) != 0;
       x.figures = !vm.count("no-figures");
       x.tilt_search = !vm.count("no-tilt-search");
       return runExperimentCli(name, x);
