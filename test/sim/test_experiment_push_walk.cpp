@@ -72,7 +72,9 @@ TEST_CASE(step_timing_is_silent_in_undisturbed_walking) {
 }
 
 TEST_CASE(open_loop_falls) {
-  const PushWalkMetrics m = run(BalanceMode::Open);
+  // Calibrated joints (issue 12): open loop now survives 3.2 N·s and falls at 3.4 (rigid servos: fell at 3.0).
+  CHECK(!run(BalanceMode::Open, 3.2).fell);
+  const PushWalkMetrics m = run(BalanceMode::Open, 3.4);
   CHECK(m.fell);
   CHECK(m.delays.empty());
   CHECK_GT(m.fall_time_s, 2.6);
@@ -104,9 +106,18 @@ TEST_CASE(both_controllers_survive) {
     CHECK_NEAR(m.delays[0].time_s, 2.61, 0.025);
     CHECK_EQ(m.delays[0].cycles, 50);  // the 0.5 s cap of one step
   }
-  // Gap to the issue (target: within 0.75 s): measured 2.57 s — not met.
-  CHECK_GT(m.pace_recovery_time_s, 0.75);
-  CHECK_LE(m.delays.size(), std::size_t{4});  // the touchdown rule ends the limit cycle (was 22 delays)
+  // Calibrated joints (issue 12): the robot stays up but the pace never comes back — the step-timing rule
+  // keeps delaying steps to the end (27 delays in 7 s; rigid servos: pace back after 2.57 s, ≤ 4 delays).
+  // Pinned as measured, a finding for issue 14, which retunes the controllers on this model.
+  CHECK_EQ(m.pace_recovery_time_s, -1.0);
+  CHECK_GT(m.delays.size(), std::size_t{10});
+}
+
+TEST_CASE(the_controllers_cost_impulse_on_the_calibrated_joints) {
+  // Finding (issue 12), pinned as measured: tuned on the rigid servos, angular-velocity control (alone or with
+  // step timing) topples the calibrated robot at 3.2 N·s, which open loop survives. Issue 14's target.
+  CHECK(run(BalanceMode::AngularVelocity, 3.2).fell);
+  CHECK(run(BalanceMode::Both, 3.2).fell);
 }
 
 NAOWALK_TEST_MAIN()
