@@ -52,6 +52,16 @@ if(TARGET naowalk_render)
     endif()
   endforeach()
 endif()
+# Joint identification (issue 12): naowalk-sim's PT2 fits of the calibrated leg joints (air, Stiffness 0.8)
+# agree with an independent fit of the same trace (tools/sim/independent-pt2-fit.py: Python, pattern search).
+# Release only: the check is of the fit, not of memory safety, and Python's fit takes ~20 s on its own.
+if(TARGET naowalk-sim AND NOT NAOWALK_SANITIZE)
+  add_test(NAME sim_joint_response_independent_fit
+    COMMAND bash -c "command -v python3 >/dev/null || exit 77; \"$1\" --scenario joint-response --conditions air --stiffnesses 0.8 --no-figures --out \"$2\" && python3 \"$3\" \"$2\""
+      _ $<TARGET_FILE:naowalk-sim> ${CMAKE_CURRENT_BINARY_DIR}/joint-response ${PROJECT_SOURCE_DIR}/tools/sim/independent-pt2-fit.py)
+  set_tests_properties(sim_joint_response_independent_fit PROPERTIES LABELS sim SKIP_RETURN_CODE 77
+    TIMEOUT ${naowalk_test_timeout})
+endif()
 # Sweeps across machines through naowalk-sim itself (test/sim/sweep-shards.sh): 3 shards + merge == the
 # unsharded run, byte for byte, for push-sweep, tilt-release and model-sensitivity on small grids; refusals.
 if(TARGET naowalk-sim)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install the Debian 12 packages naowalk needs, and only those that are missing.
 #   tools/install-deps.sh            build + run (compiler, CMake, Eigen, Boost, MuJoCo, gnuplot, ffmpeg, Mesa EGL)
-#   tools/install-deps.sh --dev      also the sanitizer/fuzzing toolchain (clang and its runtime)
+#   tools/install-deps.sh --dev      also the sanitizer/fuzzing toolchain (clang and its runtime) and python3
 # Uses sudo when not run as root. Safe to run repeatedly: it does nothing when all is installed.
 set -euo pipefail
 
@@ -18,6 +18,7 @@ packages=(
 )
 if [[ "${1:-}" == "--dev" ]]; then
   packages+=(clang libclang-rt-14-dev)
+  packages+=(python3-minimal)        # test: the independent PT2 fit of the joint identification (issue 12)
 fi
 
 missing=()

@@ -92,6 +92,21 @@ std::vector<std::string> drawFigures(const fs::path& out, const std::string& tit
   return written;
 }
 
+/// "0.8,1": finite numbers, comma-separated (joint-response's stiffnesses).
+std::vector<double> parseNumberList(const std::string& text, const char* option) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v))
+      throw std::invalid_argument(std::string(option) + " '" + text + "': '" + item + "' is not a number");
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::invalid_argument(std::string(option) + ": give at least one value");
+  return out;
+}
+
 // naowalk-sim --scenario joint-response [--calibrate [N]] [--sim-parameters F] [--threads N] [--out DIR]
 int runJointResponseCli(const po::variables_map& vm) {
   SimParameters p = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
@@ -106,6 +121,12 @@ int runJointResponseCli(const po::variables_map& vm) {
   }
   JointResponseOptions o;
   if (vm.count("threads")) o.threads = vm["threads"].as<int>();
+  if (vm.count("conditions")) {  // e.g. "air": a comma-separated subset of air, standing
+    o.conditions.clear();
+    std::stringstream in(vm["conditions"].as<std::string>());
+    for (std::string c; std::getline(in, c, ',');) o.conditions.push_back(c);
+  }
+  if (vm.count("stiffnesses")) o.stiffnesses = parseNumberList(vm["stiffnesses"].as<std::string>(), "--stiffnesses");
   const std::vector<JointRun> runs = runJointResponse(p, o);
   writeJointResponse(runs, p, out, !vm.count("no-figures"));
   int met = 0, checked = 0;
@@ -187,6 +208,8 @@ int main(int argc, char** argv) {
       ("calibrate", po::value<int>()->implicit_value(6),
        "joint-response: calibrate the leg servos on the real-joint fits first (N iterations, default 6) and "
        "print the sim_parameters.ini sections")
+      ("conditions", po::value<std::string>(), "joint-response: conditions to run, comma-separated (default air,standing)")
+      ("stiffnesses", po::value<std::string>(), "joint-response: stiffnesses, comma-separated (default 0.8,1.0)")
       ("video", po::value<std::string>(), "render the run headless into this .mp4 (30 fps of simulated time; ffmpeg)")
       ("camera", po::value<std::string>()->default_value("follow"), "video/frames camera: follow | side | front")
       ("frames", po::value<int>(), "write a PNG sheet of N frames of the run (default <out>/frames.png)")
