@@ -3,6 +3,7 @@
 #include <boost/property_tree/ini_parser.hpp>
 #include <boost/property_tree/ptree.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -112,10 +113,61 @@ std::map<std::string, Setter> setters() {
   dbl("contact.threshold", &SimParameters::contact_threshold);
   dbl("robot.settle_time", &SimParameters::settle_time);
   dbl("robot.fall_tilt", &SimParameters::fall_tilt);
+  s["solver.type"] = [](SimParameters& p, const std::string& v) {
+    if (!parseSolverType(v, p.solver.type))
+      throw std::invalid_argument("SimParameters: solver.type must be newton, cg or pgs (got \"" + v + "\")");
+  };
+  s["solver.iterations"] = [](SimParameters& p, const std::string& v) {
+    const double x = toDouble("solver.iterations", v);
+    if (x != std::floor(x) || std::fabs(x) > 1e6)
+      throw std::invalid_argument("SimParameters: solver.iterations must be an integer");
+    p.solver.iterations = static_cast<int>(x);
+  };
+  s["solver.tolerance"] = [](SimParameters& p, const std::string& v) {
+    p.solver.tolerance = toDouble("solver.tolerance", v);
+  };
+  s["solver.warmstart"] = [](SimParameters& p, const std::string& v) {
+    const double x = toDouble("solver.warmstart", v);
+    if (x != 0.0 && x != 1.0) throw std::invalid_argument("SimParameters: solver.warmstart must be 0 or 1");
+    p.solver.warmstart = x != 0.0;
+  };
+  s["solver.jacobian"] = [](SimParameters& p, const std::string& v) {
+    std::string w = v;
+    while (!w.empty() && std::isspace(static_cast<unsigned char>(w.back()))) w.pop_back();
+    if (w == "dense") p.solver.jacobian = SolverParameters::Jacobian::Dense;
+    else if (w == "sparse") p.solver.jacobian = SolverParameters::Jacobian::Sparse;
+    else if (w == "auto") p.solver.jacobian = SolverParameters::Jacobian::Auto;
+    else throw std::invalid_argument("SimParameters: solver.jacobian must be dense, sparse or auto (got \"" + v + "\")");
+  };
+  s["runtime.snapshots"] = [](SimParameters& p, const std::string& v) {
+    const double x = toDouble("runtime.snapshots", v);
+    if (x != 0.0 && x != 1.0) throw std::invalid_argument("SimParameters: runtime.snapshots must be 0 or 1");
+    p.snapshots = x != 0.0;
+  };
   return s;
 }
 
 }  // namespace
+
+const char* solverTypeName(SolverParameters::Type t) noexcept {
+  switch (t) {
+    case SolverParameters::Type::PGS: return "pgs";
+    case SolverParameters::Type::CG: return "cg";
+    case SolverParameters::Type::Newton: return "newton";
+  }
+  return "?";
+}
+
+bool parseSolverType(const std::string& name, SolverParameters::Type& out) noexcept {
+  std::string v = name;
+  while (!v.empty() && std::isspace(static_cast<unsigned char>(v.back()))) v.pop_back();
+  for (SolverParameters::Type t : {SolverParameters::Type::PGS, SolverParameters::Type::CG, SolverParameters::Type::Newton})
+    if (v == solverTypeName(t)) {
+      out = t;
+      return true;
+    }
+  return false;
+}
 
 SimParameters SimParameters::noiseless() const {
   SimParameters p = *this;
@@ -157,6 +209,13 @@ void validate(const SimParameters& p) {
   require(p.contact_threshold >= 0.0, "contact.threshold", ">= 0", p.contact_threshold);
   require(p.settle_time >= 0.0 && p.settle_time <= 100.0, "robot.settle_time", "in [0, 100] s", p.settle_time);
   require(p.fall_tilt > 0.0 && p.fall_tilt < M_PI, "robot.fall_tilt", "in (0, pi) rad", p.fall_tilt);
+  const int type = static_cast<int>(p.solver.type);
+  require(type >= 0 && type <= 2, "solver.type", "newton, cg or pgs", type);
+  require(p.solver.iterations >= 1 && p.solver.iterations <= 1000, "solver.iterations", "in [1, 1000]",
+          p.solver.iterations);
+  const int jac = static_cast<int>(p.solver.jacobian);
+  require(jac >= 0 && jac <= 2, "solver.jacobian", "dense, sparse or auto", jac);
+  require(p.solver.tolerance >= 0.0 && p.solver.tolerance < 1.0, "solver.tolerance", "in [0, 1)", p.solver.tolerance);
 }
 
 SimParameters parseSimParameters(std::istream& in) {

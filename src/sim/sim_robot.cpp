@@ -114,6 +114,12 @@ void SimRobot::applyParameters() {
   mjModel* m = model_;
   m->opt.timestep = params_.physics_dt;
   m->opt.integrator = mjINT_EULER;  // implicit joint damping; mj_step1/mj_step2 need Euler
+  m->opt.solver = static_cast<int>(params_.solver.type);  // SolverParameters::Type = mjtSolver
+  m->opt.iterations = params_.solver.iterations;
+  m->opt.tolerance = params_.solver.tolerance;
+  m->opt.jacobian = static_cast<int>(params_.solver.jacobian);  // SolverParameters::Jacobian = mjtJacobian
+  if (params_.solver.warmstart) m->opt.disableflags &= ~mjDSBL_WARMSTART;
+  else m->opt.disableflags |= mjDSBL_WARMSTART;
   steps_per_period_ = static_cast<int>(std::lround(params_.control_period / params_.physics_dt));
   command_delay_ = params_.delay_cycles - 1 - params_.sensor_delay_cycles;
 

@@ -52,6 +52,12 @@ TEST_CASE(ini_file_equals_struct_defaults) {
   CHECK_EQ(f.contact_threshold, d.contact_threshold);
   CHECK_EQ(f.settle_time, d.settle_time);
   CHECK_EQ(f.fall_tilt, d.fall_tilt);
+  CHECK(f.solver.type == d.solver.type);
+  CHECK_EQ(f.solver.iterations, d.solver.iterations);
+  CHECK_EQ(f.solver.tolerance, d.solver.tolerance);
+  CHECK_EQ(f.solver.warmstart, d.solver.warmstart);
+  CHECK(f.solver.jacobian == d.solver.jacobian);
+  CHECK_EQ(f.snapshots, d.snapshots);
   // The documented delay split: 2 cycles on the command side, 1 on the measurement side, 1 inherent.
   CHECK_EQ(d.delay_cycles, 4);
   CHECK_EQ(d.delay_cycles - 1 - d.sensor_delay_cycles, 2);
@@ -68,6 +74,30 @@ TEST_CASE(ini_overrides_and_rejects_unknown_keys) {
   CHECK_THROWS_WITH(parse("[timing]\nphysics_dt = fast\n"), std::invalid_argument, "timing.physics_dt");
   CHECK_THROWS_WITH(parse("[timing]\ndelay_cycles = 2.5\n"), std::invalid_argument, "integer");
   CHECK_THROWS_WITH(loadSimParameters("/nonexistent/sim.ini"), std::invalid_argument, "/nonexistent/sim.ini");
+}
+
+TEST_CASE(solver_and_runtime_sections) {
+  const SimParameters p = parse("[solver]\ntype = cg\niterations = 20\ntolerance = 1e-6\nwarmstart = 0\n"
+                                "jacobian = dense\n[runtime]\nsnapshots = 0\n");
+  CHECK(p.solver.type == SolverParameters::Type::CG);
+  CHECK_EQ(p.solver.iterations, 20);
+  CHECK_EQ(p.solver.tolerance, 1e-6);
+  CHECK(!p.solver.warmstart);
+  CHECK(p.solver.jacobian == SolverParameters::Jacobian::Dense);
+  CHECK(!p.snapshots);
+  CHECK(parse("[solver]\ntype = pgs\n").solver.type == SolverParameters::Type::PGS);
+  CHECK(parse("[solver]\njacobian = auto\n").solver.jacobian == SolverParameters::Jacobian::Auto);
+  CHECK_THROWS_WITH(parse("[solver]\ntype = fast\n"), std::invalid_argument, "solver.type");
+  CHECK_THROWS_WITH(parse("[solver]\njacobian = blocked\n"), std::invalid_argument, "solver.jacobian");
+  CHECK_THROWS_WITH(parse("[solver]\nwarmstart = 2\n"), std::invalid_argument, "solver.warmstart");
+  CHECK_THROWS_WITH(parse("[solver]\niterations = 2.5\n"), std::invalid_argument, "solver.iterations");
+  CHECK_THROWS_WITH(parse("[runtime]\nsnapshots = yes\n"), std::invalid_argument, "runtime.snapshots");
+  SimParameters q;
+  q.solver.iterations = 0;
+  CHECK_THROWS_WITH(validate(q), std::invalid_argument, "solver.iterations must be in [1, 1000]");
+  q = SimParameters();
+  q.solver.tolerance = -1.0;
+  CHECK_THROWS_WITH(validate(q), std::invalid_argument, "solver.tolerance must be in [0, 1)");
 }
 
 TEST_CASE(validation_names_parameter_and_limit) {

@@ -33,6 +33,12 @@
 // | contact.threshold            | N         | 1.0       | ground truth: a foot is "in contact" above this normal force   |
 // | robot.settle_time            | s         | 1.0       | reset() holds the pose this long before time 0 (servo sag and contact settle) |
 // | robot.fall_tilt              | rad       | 0.8       | ground truth "fallen": torso z-axis tilted more than this (≈ 46°), or any non-sole geom touches the floor |
+// | solver.type                  | –         | newton    | MuJoCo constraint solver: newton, cg or pgs (mjModel opt.solver) |
+// | solver.iterations            | –         | 100       | most solver iterations per physics step (opt.iterations), [1, 1000] |
+// | solver.tolerance             | –         | 1e-8      | solver stops when the relative cost improvement is below this (opt.tolerance), [0, 1) |
+// | solver.warmstart             | bool      | 1         | start each solve from the previous step's accelerations (0: mjDSBL_WARMSTART) |
+// | solver.jacobian              | –         | sparse    | constraint Jacobian dense, sparse or auto (MuJoCo: dense below 60 dofs) (opt.jacobian); the same contact forces to ~1e-12, ~15 % less time than dense |
+// | runtime.snapshots            | bool      | 1         | reuse settled states (SimRobot::reset) and, in the closed loop, the shared start of runs that differ only in a push; bit-identical to 0 |
 //
 // Servo groups (kp, kd, torque_max, damping, armature, frictionloss). torque_max = URDF5 effort limits
 // (src/sim/model/README.md §6); kp 80 on the legs because soft gains (kp ≈ 21) let a fixed pose creep
@@ -64,6 +70,18 @@ struct ServoGroup {
   double damping = 0.2;        ///< N·m·s/rad, passive
   double armature = 0.002;     ///< kg·m²
   double frictionloss = 0.03;  ///< N·m
+};
+
+/// MuJoCo's constraint solver (section [solver]); only the cost of a step and the solver's residual
+/// depend on these, not the model.
+struct SolverParameters {
+  enum class Type : int { PGS = 0, CG = 1, Newton = 2 };  ///< values of mjtSolver
+  Type type = Type::Newton;
+  int iterations = 100;
+  double tolerance = 1e-8;
+  bool warmstart = true;
+  enum class Jacobian : int { Dense = 0, Sparse = 1, Auto = 2 };  ///< values of mjtJacobian
+  Jacobian jacobian = Jacobian::Sparse;
 };
 
 struct SimParameters {
@@ -98,10 +116,18 @@ struct SimParameters {
   // robot
   double settle_time = 1.0;
   double fall_tilt = 0.8;
+  // constraint solver
+  SolverParameters solver;
+  // runtime: reuse of settled states and shared run prefixes (results are bit-identical either way)
+  bool snapshots = true;
 
   /// Same parameters without any sensor noise or quantisation (for tests that compare exact values).
   SimParameters noiseless() const;
 };
+
+/// "newton" | "cg" | "pgs" (the ini spelling).
+const char* solverTypeName(SolverParameters::Type t) noexcept;
+bool parseSolverType(const std::string& name, SolverParameters::Type& out) noexcept;
 
 /// Throw std::invalid_argument naming the first parameter outside its limit.
 void validate(const SimParameters& p);
