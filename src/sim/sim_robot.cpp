@@ -77,6 +77,124 @@ constexpr double kFsr[2][4][2] = {
 
 }  // namespace
 
+// ---------------------------------------------------------------- snapshots
+
+struct SimRobot::State::Data {
+  // MuJoCo: the state and the inputs of mj_forward (everything else in mjData is computed from them)
+  int nq = 0, nv = 0, na = 0, nu = 0, nmocap = 0;
+  double time = 0.0;
+  std::vector<mjtNum> qpos, qvel, act, ctrl, qfrc_applied, xfrc_applied, qacc_warmstart, mocap_pos, mocap_quat;
+  std::array<mjWarningStat, mjNWARNING> warning{};
+  // SimRobot
+  Command pending{};
+  std::array<Command, kMaxDelay + 1> commands{};
+  int command_head = 0;
+  std::array<RawSensors, kMaxDelay + 1> samples{};
+  int sample_head = 0;
+  std::array<Push, kMaxPushes> pushes{};
+  int push_count = 0;
+  bool fallen = false, warning_flag = false, held = false;
+  Eigen::Matrix3d held_orientation = Eigen::Matrix3d::Identity();
+  Eigen::Vector2d held_position = Eigen::Vector2d::Zero();
+  Eigen::Vector3d hold_pivot = Eigen::Vector3d::Zero();
+  std::mt19937_64 rng;
+  std::normal_distribution<double> normal{0.0, 1.0};
+};
+
+SimRobot::State::State() = default;
+SimRobot::State::~State() = default;
+SimRobot::State::State(const State& o) : data_(o.data_ ? std::make_unique<Data>(*o.data_) : nullptr) {}
+SimRobot::State& SimRobot::State::operator=(const State& o) {
+  if (this != &o) data_ = o.data_ ? std::make_unique<Data>(*o.data_) : nullptr;
+  return *this;
+}
+bool SimRobot::State::empty() const noexcept { return !data_; }
+
+struct SimRobot::SettledEntry {
+  JointArray pose{};
+  double roll = 0.0;
+  State state;
+};
+
+void SimRobot::saveState(State& out) const {
+  const mjModel* m = model_;
+  const mjData* d = data_;
+  if (!out.data_) out.data_ = std::make_unique<State::Data>();
+  State::Data& s = *out.data_;
+  s.nq = m->nq;
+  s.nv = m->nv;
+  s.na = m->na;
+  s.nu = m->nu;
+  s.nmocap = m->nmocap;
+  s.time = d->time;
+  s.qpos = forward_qpos_;  // before the last mj_forward normalised its quaternion
+  s.qvel.assign(d->qvel, d->qvel + m->nv);
+  s.act.assign(d->act, d->act + m->na);
+  s.ctrl.assign(d->ctrl, d->ctrl + m->nu);
+  s.qfrc_applied.assign(d->qfrc_applied, d->qfrc_applied + m->nv);
+  s.xfrc_applied.assign(d->xfrc_applied, d->xfrc_applied + 6 * m->nbody);
+  s.qacc_warmstart = forward_warmstart_;  // what the last mj_forward started from
+  s.mocap_pos.assign(d->mocap_pos, d->mocap_pos + 3 * m->nmocap);
+  s.mocap_quat.assign(d->mocap_quat, d->mocap_quat + 4 * m->nmocap);
+  std::copy(d->warning, d->warning + mjNWARNING, s.warning.begin());
+  s.pending = pending_;
+  s.commands = commands_;
+  s.command_head = command_head_;
+  s.samples = samples_;
+  s.sample_head = sample_head_;
+  s.pushes = pushes_;
+  s.push_count = push_count_;
+  s.fallen = fallen_;
+  s.warning_flag = warning_;
+  s.held = held_;
+  s.held_orientation = held_orientation_;
+  s.held_position = held_position_;
+  s.hold_pivot = hold_pivot_;
+  s.rng = rng_;
+  s.normal = normal_;
+}
+
+void SimRobot::restoreState(const State& st) {
+  const mjModel* m = model_;
+  mjData* d = data_;
+  if (!st.data_) throw std::invalid_argument("SimRobot::restoreState: empty state");
+  const State::Data& s = *st.data_;
+  if (s.nq != m->nq || s.nv != m->nv || s.na != m->na || s.nu != m->nu || s.nmocap != m->nmocap ||
+      s.xfrc_applied.size() != static_cast<std::size_t>(6 * m->nbody))
+    throw std::invalid_argument("SimRobot::restoreState: state of another model");
+  d->time = s.time;
+  std::copy(s.qpos.begin(), s.qpos.end(), d->qpos);
+  std::copy(s.qvel.begin(), s.qvel.end(), d->qvel);
+  std::copy(s.act.begin(), s.act.end(), d->act);
+  std::copy(s.ctrl.begin(), s.ctrl.end(), d->ctrl);
+  std::copy(s.qfrc_applied.begin(), s.qfrc_applied.end(), d->qfrc_applied);
+  std::copy(s.xfrc_applied.begin(), s.xfrc_applied.end(), d->xfrc_applied);
+  std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d->qacc_warmstart);
+  (void)m;
+  std::copy(s.mocap_pos.begin(), s.mocap_pos.end(), d->mocap_pos);
+  std::copy(s.mocap_quat.begin(), s.mocap_quat.end(), d->mocap_quat);
+  std::copy(s.warning.begin(), s.warning.end(), d->warning);
+  // What the end of a period (and of reset) computes from that state: the position, velocity and
+  // acceleration stages with the sensors on (physicsPeriod switches them off only inside a period),
+  // the same solve from the same warm start.
+  forwardSampled();
+  pending_ = s.pending;
+  commands_ = s.commands;
+  command_head_ = s.command_head;
+  samples_ = s.samples;
+  sample_head_ = s.sample_head;
+  pushes_ = s.pushes;
+  push_count_ = s.push_count;
+  fallen_ = s.fallen;
+  warning_ = s.warning_flag;
+  held_ = s.held;
+  held_orientation_ = s.held_orientation;
+  held_position_ = s.held_position;
+  hold_pivot_ = s.hold_pivot;
+  rng_ = s.rng;
+  normal_ = s.normal;
+}
+
 std::string SimRobot::defaultModelPath() {
   const char* env = std::getenv("NAOWALK_SIM_MODEL");
   return env && *env ? std::string(env) : std::string(NAOWALK_SIM_MODEL_PATH);
@@ -95,6 +213,8 @@ SimRobot::SimRobot(const SimParameters& p, const std::string& model_path) : para
     mj_deleteModel(model_);
     throw std::runtime_error("SimRobot: mj_makeData failed");
   }
+  forward_qpos_.assign(static_cast<std::size_t>(model_->nq), 0.0);
+  forward_warmstart_.assign(static_cast<std::size_t>(model_->nv), 0.0);
   try {
     applyParameters();
   } catch (...) {
@@ -190,6 +310,17 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
                                   " is not finite");
   clampToLimits(pose);
 
+  // A settled state of the same start condition: reset() depends on nothing else (mj_resetData clears all
+  // of MuJoCo's state, the rest is set below), so restoring it is the same as settling again.
+  if (params_.snapshots) {
+    for (const SettledEntry& e : settled_)
+      if (e.roll == initial_roll && e.pose == pose) {
+        restoreState(e.state);
+        ++settle_cache_hits_;
+        return;
+      }
+  }
+
   mj_resetData(m, d);
   for (std::size_t i = 0; i < kJointCount; ++i) d->qpos[qpos_adr_[i]] = pose[i];
   d->qpos[r_hyp_qpos_] = pose[index(Joint::LHipYawPitch)];
@@ -257,7 +388,7 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   p_torso.z() -= zmin;
   hold_pivot_.z() -= zmin;
   setRoot(p_torso, q_torso);
-  mj_forward(m, d);
+  forwardSampled();
 
   Command hold;
   hold.position = pose;
@@ -292,8 +423,7 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
     }
     held_ = false;
     d->time = 0.0;
-    mj_forward(m, d);
-    mj_subtreeVel(m, d);
+    forwardSampled();
   }
   rng_.seed(params_.seed);
   normal_.reset();
@@ -303,6 +433,12 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   sample_head_ = 0;
   fallen_ = false;
   warning_ = false;
+  if (params_.snapshots) {
+    constexpr std::size_t kSettledCapacity = 8;  // start conditions kept (a tilt bisection has ~8)
+    if (settled_.size() >= kSettledCapacity) settled_.erase(settled_.begin());
+    settled_.push_back(SettledEntry{pose, initial_roll, State()});
+    saveState(settled_.back().state);
+  }
 }
 
 void SimRobot::setHeld(bool held) noexcept {
@@ -391,8 +527,17 @@ void SimRobot::physicsPeriod(const Command& applied, bool forwarded) noexcept {
       warning_ = true;
   }
   m->opt.disableflags &= ~mjDSBL_SENSOR;
-  mj_forward(m, d);
-  mj_subtreeVel(m, d);
+  forwardSampled();
+}
+
+void SimRobot::forwardSampled() noexcept {
+  // mj_forward normalises the free joint's quaternion in qpos, and its constraint solve starts from
+  // qacc_warmstart and overwrites it with its result: keep both as they were before, so that restoreState()
+  // repeats this very mj_forward (bit-identical) from a saved state.
+  std::copy(data_->qpos, data_->qpos + model_->nq, forward_qpos_.begin());
+  std::copy(data_->qacc_warmstart, data_->qacc_warmstart + model_->nv, forward_warmstart_.begin());
+  mj_forward(model_, data_);
+  mj_subtreeVel(model_, data_);
 }
 
 void SimRobot::stepControlPeriod() noexcept {

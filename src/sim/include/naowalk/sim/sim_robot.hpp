@@ -20,6 +20,14 @@
 // centre of pressure in the sole frame, which is distributed bilinearly onto the four real FSR
 // positions, so the readings sum to the normal force and reproduce the centre of pressure.
 //
+// Snapshots: State holds everything a run continues from (MuJoCo's state — qpos, qvel, act, ctrl, applied
+// forces, the solver's warm start, time, warning counters — and the robot's own: command and sample delay
+// lines, pending command, pushes, hold, fall flags, the noise generator). restoreState() recomputes the rest
+// of mjData with mj_forward from it, which is what the end of every period does, so a restored robot
+// continues bit-identically to the one the state was saved from (test_sim_snapshot). With
+// SimParameters::snapshots, reset() keeps the settled state of each (pose, tilt) it settled (a few) and
+// restores it instead of settling again.
+//
 // Thread safety: every SimRobot owns its own mjModel and mjData; different SimRobots may run in
 // different threads (model loading is serialised internally).
 //
@@ -37,6 +45,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 struct mjModel_;
 struct mjData_;
@@ -137,6 +146,27 @@ class SimRobot {
   /// Advance one control period: apply the (delayed) command through the servos, pushes, physics.
   void stepControlPeriod() noexcept;
 
+  /// Everything needed to continue a run (see "Snapshots" above). Copyable; a few kB.
+  class State {
+   public:
+    State();
+    ~State();
+    State(const State&);
+    State& operator=(const State&);
+    bool empty() const noexcept;
+
+   private:
+    friend class SimRobot;
+    struct Data;
+    std::unique_ptr<Data> data_;
+  };
+  /// Save / restore the complete state (allocates; not for the control cycle). restoreState throws
+  /// std::invalid_argument for an empty state or one of another model size.
+  void saveState(State& out) const;
+  void restoreState(const State& s);
+  /// How many reset() calls were served from the settled-state cache (tests, benchmarks).
+  int settleCacheHits() const noexcept { return settle_cache_hits_; }
+
   /// The frame of the latest period (delayed by sensor_delay_cycles), raw LoLA conventions.
   const RawSensors& sensors() const noexcept;
   GroundTruth truth() const noexcept;
@@ -165,6 +195,8 @@ class SimRobot {
 
   void applyParameters();
   void physicsPeriod(const Command& applied, bool forwarded) noexcept;
+  /// mj_forward + mj_subtreeVel for the sampled state (end of a period, of reset(), restoreState()).
+  void forwardSampled() noexcept;
   void sample(RawSensors& out) noexcept;
   void footForces(int foot, double& normal, Eigen::Vector2d& cop_local) const noexcept;
   bool nonSoleFloorContact() const noexcept;
@@ -192,7 +224,15 @@ class SimRobot {
   // FSR rectangle per foot in the sole frame: x_front, x_rear, y_left, y_right
   std::array<std::array<double, 4>, 2> fsr_box_{};
 
-  // state
+  // Settled states by start condition (SimParameters::snapshots), oldest first.
+  struct SettledEntry;
+  std::vector<SettledEntry> settled_;
+  int settle_cache_hits_ = 0;
+
+  // state — every member from here on is copied by saveState()/restoreState() (SimRobot::State::Data):
+  // a new one must be added there, or a restored run diverges (test_sim_snapshot catches it).
+  std::vector<double> forward_qpos_;       // qpos before the last mj_forward (it normalises the quaternion)
+  std::vector<double> forward_warmstart_;  // qacc_warmstart the last mj_forward started from
   Command pending_{};
   std::array<Command, kMaxDelay + 1> commands_{};
   int command_head_ = 0;
