@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <ostream>
 #include <stdexcept>
@@ -79,10 +80,73 @@ void validate(const LoopConfig& c) {
   }
 }
 
+// Everything a run carries from one cycle to the next, besides the robot: copied whole into a resume point.
+struct ClosedLoop::RunState {
+  explicit RunState(const WalkingEngine::Parameters& ep) : engine(ep) {}
+  WalkingEngine engine;
+  LoopResult result;
+  std::vector<PendingPush> pushes;
+  std::uint64_t k = 0;  // engine cycle = the connection's cycle count (module convention)
+  MotorCommand command;
+  double t0 = 0.0;
+  int c = 0;  // next scenario cycle
+  double last_tte = 0.0;
+  Side support_side = Side::Left;
+  bool fell = false;
+  double fall_time = -1.0;
+};
+
+struct ClosedLoop::ResumePoint {
+  std::string key;
+  SimRobot::State robot;
+  std::unique_ptr<RunState> run;
+};
+
 ClosedLoop::ClosedLoop(const SimParameters& sim, const std::string& model_path)
     : sim_(sim), model_path_(model_path), robot_(std::make_unique<SimRobot>(sim, model_path)) {}
 
 ClosedLoop::~ClosedLoop() = default;
+
+namespace {
+
+void appendNumber(std::string& key, double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%a,", v);
+  key += buf;
+}
+
+}  // namespace
+
+// What a run's start depends on, as text: everything in the config but the pushes' impulse, direction,
+// duration and height (they act only from the push on) and the run length (a resume point inside the run
+// is the same whatever comes after it); without_phase also leaves out the pushes' phase, which acts only
+// from the triggering support exchange on.
+std::string ClosedLoop::prefixKey(const LoopConfig& c, bool without_phase) const {
+  std::string key = without_phase ? "A:" : "B:";
+  WalkingEngine::Parameters ep = c.engine;
+  visitParameters(ep, [&](const char* name, auto& ref, const char*, const char*) {
+    key += name;
+    key += '=';
+    appendNumber(key, static_cast<double>(ref));
+  });
+  key += std::to_string(static_cast<int>(c.balance)) + (c.fixed_pose ? "F" : "f") + (c.hold_open_loop ? "H" : "h") +
+         (c.record_trace ? "R" : "r");
+  for (double v : {c.warmup, c.initial_roll, c.walk_start, c.stop_after_fall}) appendNumber(key, v);
+  for (const LoopPush& p : c.pushes) {
+    key += p.after_exchange ? "X" : "x";
+    appendNumber(key, p.time);
+    if (!without_phase || !p.after_exchange) appendNumber(key, p.phase);
+  }
+  return key;
+}
+
+void ClosedLoop::remember(const std::string& key, const SimRobot::State& robot, const RunState& run) {
+  for (const ResumePoint& r : resume_)
+    if (r.key == key) return;
+  constexpr std::size_t kCapacity = 16;  // a sweep worker needs one per configuration and the current task
+  if (resume_.size() >= kCapacity) resume_.erase(resume_.begin());
+  resume_.push_back(ResumePoint{key, robot, std::make_unique<RunState>(run)});
+}
 
 LoopResult ClosedLoop::run(const LoopConfig& config) {
   validate(config);
@@ -91,71 +155,114 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
   WalkingEngine::Parameters ep = config.engine;
   ep.cycle_time = T;  // one clock: the device's
   ep.balance = config.balance;
-  WalkingEngine engine(ep);
-  const JointArray pose = engine.standingPose();
-
-  LoopResult result;
   const int cycles = static_cast<int>(std::lround(config.seconds / T));
-  if (config.record_trace) result.trace.reserve(static_cast<std::size_t>(cycles) + 1);
-  result.exchanges.reserve(static_cast<std::size_t>(config.seconds / 0.05) + 8);
-  result.applied_pushes.reserve(config.pushes.size());
-  std::vector<PendingPush> pushes;
-  pushes.reserve(config.pushes.size());
-  for (const LoopPush& p : config.pushes) pushes.push_back({p, !p.after_exchange, p.time});
-
   const auto wall0 = std::chrono::steady_clock::now();
-  robot.reset(pose);
-  std::uint64_t k = 0;  // engine cycle = the connection's cycle count (module convention)
-  MotorCommand command;
-  command.position = pose;
+
+  // Resume points: runs that differ only in their pushes share the cycles before the first push acts. With
+  // snapshots on, the state at the start of the cycle where a push is scheduled (A: after the triggering
+  // exchange; the phase still open) and where the first push is applied (B) is kept, and a later run with
+  // the same key continues from it instead of starting over — bit-identical (test_sim_resume). Only runs
+  // without a trace (the sweeps'), which would otherwise copy it every cycle.
+  const bool resumable = sim_.snapshots && !config.pushes.empty() && !config.record_trace;
+  const std::string key_a = resumable ? prefixKey(config, true) : std::string();
+  const std::string key_b = resumable ? prefixKey(config, false) : std::string();
+  const ResumePoint* from = nullptr;
+  if (resumable) {
+    for (const std::string* key : {&key_b, &key_a}) {
+      for (const ResumePoint& r : resume_)
+        if (r.key == *key && r.run->c < cycles) from = &r;
+      if (from) break;
+    }
+  }
+
+  std::unique_ptr<RunState> owned;
+  if (from) {
+    robot.restoreState(from->robot);
+    owned = std::make_unique<RunState>(*from->run);
+    ++resumed_runs_;
+    // The pushes' own parameters are this run's; what the prefix computed (scheduled, start) is kept.
+    for (std::size_t i = 0; i < owned->pushes.size(); ++i) owned->pushes[i].spec = config.pushes[i];
+  } else {
+    owned = std::make_unique<RunState>(ep);
+  }
+  RunState& st = *owned;
+  WalkingEngine& engine = st.engine;
+  LoopResult& result = st.result;
+  std::vector<PendingPush>& pushes = st.pushes;
+  const JointArray pose = engine.standingPose();
+  if (config.record_trace) result.trace.reserve(static_cast<std::size_t>(cycles) + 1);
 
   // One engine cycle on the latest frame; the command goes out to the robot.
   auto engineCycle = [&](const WalkRequest& request) {
-    const SensorFrame frame = frameFrom(robot.sensors(), static_cast<double>(k) * T);
-    ++k;
-    command = throughWire(engine.step(frame, request));
-    robot.setCommand(command);
+    const SensorFrame frame = frameFrom(robot.sensors(), static_cast<double>(st.k) * T);
+    ++st.k;
+    st.command = throughWire(engine.step(frame, request));
+    robot.setCommand(st.command);
   };
 
-  const int warm = static_cast<int>(std::lround(config.warmup / T));
-  if (!config.fixed_pose && config.initial_roll == 0.0) {
-    for (int i = 0; i < warm; ++i) {
-      engineCycle(WalkRequest::stand());
-      robot.stepControlPeriod();
-    }
-  } else {
-    JointArray stiff;
-    stiff.fill(1.0);
-    robot.setCommand(pose, stiff);
-  }
-  if (config.initial_roll != 0.0) {
-    // Released from a sole edge, as in the paper's experiment: the robot stands with the engine running,
-    // a hand tilts it onto the edge, holds it and lets go. SimRobot::reset(pose, roll) settles the tilted
-    // robot held (contacts loaded); the hand keeps holding it while the engine warms up on the real
-    // sensor frames (estimator initialised from resting frames, gyro bias averaged, and — unless
-    // hold_open_loop — the configuration already acting, as it would while the experimenter holds the
-    // robot); then it lets go at scenario time 0. (The engine is not warmed up on the flat robot and then
-    // tilted: an instantaneous reset would be invisible to its gyro integration.)
-    robot.reset(pose, config.initial_roll);
-    robot.setHeld(true);
-    if (!config.fixed_pose) {
-      if (config.hold_open_loop) engine.setBalanceMode(BalanceMode::Open);
+  if (!from) {
+    result.exchanges.reserve(static_cast<std::size_t>(config.seconds / 0.05) + 8);
+    result.applied_pushes.reserve(config.pushes.size());
+    pushes.reserve(config.pushes.size());
+    for (const LoopPush& p : config.pushes) pushes.push_back({p, !p.after_exchange, p.time});
+
+    robot.reset(pose);
+    st.command.position = pose;
+
+    const int warm = static_cast<int>(std::lround(config.warmup / T));
+    if (!config.fixed_pose && config.initial_roll == 0.0) {
       for (int i = 0; i < warm; ++i) {
         engineCycle(WalkRequest::stand());
         robot.stepControlPeriod();
       }
-      engine.setBalanceMode(config.balance);
+    } else {
+      JointArray stiff;
+      stiff.fill(1.0);
+      robot.setCommand(pose, stiff);
     }
-    robot.setHeld(false);
+    if (config.initial_roll != 0.0) {
+      // Released from a sole edge, as in the paper's experiment: the robot stands with the engine running,
+      // a hand tilts it onto the edge, holds it and lets go. SimRobot::reset(pose, roll) settles the tilted
+      // robot held (contacts loaded); the hand keeps holding it while the engine warms up on the real
+      // sensor frames (estimator initialised from resting frames, gyro bias averaged, and — unless
+      // hold_open_loop — the configuration already acting, as it would while the experimenter holds the
+      // robot); then it lets go at scenario time 0. (The engine is not warmed up on the flat robot and then
+      // tilted: an instantaneous reset would be invisible to its gyro integration.)
+      robot.reset(pose, config.initial_roll);
+      robot.setHeld(true);
+      if (!config.fixed_pose) {
+        if (config.hold_open_loop) engine.setBalanceMode(BalanceMode::Open);
+        for (int i = 0; i < warm; ++i) {
+          engineCycle(WalkRequest::stand());
+          robot.stepControlPeriod();
+        }
+        engine.setBalanceMode(config.balance);
+      }
+      robot.setHeld(false);
+    }
+    st.t0 = robot.time();
+    st.last_tte = engine.telemetry().time_to_exchange;
   }
-  const double t0 = robot.time();
+  const double t0 = st.t0;
 
-  double last_tte = engine.telemetry().time_to_exchange;
-  Side support_side = Side::Left;
-  bool fell = false;
-  double fall_time = -1.0;
-  for (int c = 0; c < cycles; ++c) {
+  // The start of the current cycle, kept while a resume point may still be taken in it.
+  SimRobot::State cycle_robot;
+  std::unique_ptr<RunState> cycle_run;
+  auto firstPushApplied = [&] {
+    for (const PendingPush& p : pushes)
+      if (p.applied) return true;
+    return false;
+  };
+
+  for (; st.c < cycles; ++st.c) {
+    const int c = st.c;
     const double now = robot.time() - t0;  // scenario time of the frame
+    const bool capture = resumable && !firstPushApplied();
+    if (capture) {
+      robot.saveState(cycle_robot);
+      if (cycle_run) *cycle_run = st;
+      else cycle_run = std::make_unique<RunState>(st);
+    }
     const bool walk = config.walk_start >= 0.0 && now + 1e-9 >= config.walk_start;
     if (!config.fixed_pose) engineCycle(walk ? WalkRequest::walkOnSpot() : WalkRequest::stand());
     const Telemetry& tm = engine.telemetry();
@@ -163,14 +270,18 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
     // Support exchange: a new step began (time to exchange jumps up).
     bool exchange = false;
     if (!config.fixed_pose) {
-      exchange = tm.time_to_exchange > last_tte + 0.5 * T && tm.time_to_exchange < 100.0 && c > 0;
-      last_tte = tm.time_to_exchange;
+      exchange = tm.time_to_exchange > st.last_tte + 0.5 * T && tm.time_to_exchange < 100.0 && c > 0;
+      st.last_tte = tm.time_to_exchange;
       const StepPlan& plan = engine.planner().plan();
-      const Step& st = plan[plan.indexAt(tm.time)];
-      if (st.support == Support::Left) support_side = Side::Left;
-      else if (st.support == Support::Right) support_side = Side::Right;
-      else support_side = tm.com_y.x() >= 0.0 ? Side::Left : Side::Right;
+      const Step& step = plan[plan.indexAt(tm.time)];
+      if (step.support == Support::Left) st.support_side = Side::Left;
+      else if (step.support == Support::Right) st.support_side = Side::Right;
+      else st.support_side = tm.com_y.x() >= 0.0 ? Side::Left : Side::Right;
       if (exchange) {
+        bool scheduling = false;
+        for (const PendingPush& p : pushes)
+          if (!p.scheduled && now + 1e-9 >= p.spec.time) scheduling = true;
+        if (scheduling && capture) remember(key_a, cycle_robot, *cycle_run);
         result.exchanges.push_back(now);
         for (PendingPush& p : pushes)
           if (!p.scheduled && now + 1e-9 >= p.spec.time) {
@@ -184,12 +295,13 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
     double push_fy = 0.0;
     for (PendingPush& p : pushes) {
       if (p.scheduled && !p.applied && p.start < now + T - 1e-9) {
+        if (capture && !firstPushApplied()) remember(key_b, cycle_robot, *cycle_run);
         const GroundTruth g = robot.truth();
         const double yaw = yawOf(g.torso.linear());
         const Eigen::Vector3d left(-std::sin(yaw), std::cos(yaw), 0.0);
         double sign = p.spec.impulse >= 0.0 ? 1.0 : -1.0;
         if (p.spec.direction != LoopPush::Direction::Left) {
-          const double toward_support = support_side == Side::Left ? 1.0 : -1.0;
+          const double toward_support = st.support_side == Side::Left ? 1.0 : -1.0;
           sign = p.spec.direction == LoopPush::Direction::Support ? toward_support : -toward_support;
         }
         const Eigen::Vector3d force = left * (sign * std::fabs(p.spec.impulse) / p.spec.duration);
@@ -204,9 +316,9 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
 
     robot.stepControlPeriod();
     const GroundTruth g = robot.truth();
-    if (g.fallen && !fell) {
-      fell = true;
-      fall_time = now + T;
+    if (g.fallen && !st.fell) {
+      st.fell = true;
+      st.fall_time = now + T;
     }
     if (config.record_trace) {
       LoopRow r;
@@ -240,6 +352,7 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
         // Servo deflection of the lateral chain (hip roll + ankle roll), from the command sent this
         // cycle and the latest measurement (the measurement lags by the delay: only for diagnosis).
         const RawSensors& s = robot.sensors();
+        const MotorCommand& command = st.command;
         r.roll_error = {command.position[index(Joint::LHipRoll)] + command.position[index(Joint::LAnkleRoll)] -
                             s.position[index(Joint::LHipRoll)] - s.position[index(Joint::LAnkleRoll)],
                         command.position[index(Joint::RHipRoll)] + command.position[index(Joint::RAnkleRoll)] -
@@ -247,17 +360,17 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
       }
       result.trace.push_back(r);
     }
-    if (fell && now + T >= fall_time + config.stop_after_fall - 1e-9) break;
+    if (st.fell && now + T >= st.fall_time + config.stop_after_fall - 1e-9) break;
     result.sim_seconds = now + T;
   }
-  result.fell = fell;
-  result.fall_time = fall_time;
+  result.fell = st.fell;
+  result.fall_time = st.fall_time;
   if (!result.trace.empty()) result.sim_seconds = result.trace.back().time;
   result.target_energy = engine.telemetry().target_energy;
   result.target_energy_calibrated = engine.telemetry().target_energy_calibrated;
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return result;
+  return std::move(result);
 }
 
 void writeTraceCsv(std::ostream& out, const std::vector<LoopRow>& trace) {

@@ -22,6 +22,14 @@
 //      ends the run `stop_after_fall` s later.
 //   The fixed-pose reference (`fixed_pose = true`) runs no engine: the servos hold the standing pose.
 //
+// Resume points (SimParameters::snapshots): a run without a trace that has pushes keeps the state (robot,
+// engine, loop) at the start of the cycle where a push is first scheduled after its triggering exchange (key:
+// the config without the pushes' phase, impulse, direction, duration, height and without `seconds`) and where
+// the first push is applied (key: the same with the phase). A later run of the same instance with an equal key
+// continues from the latest such point — the cycles before it cannot depend on what the key leaves out — so
+// a push-sweep bisection simulates the shared start of its runs once. Bit-identical to snapshots off
+// (test_sim_resume).
+//
 // Support exchange: the cycle where the engine's time to exchange jumps up (a new step began). The
 // support foot after an exchange is the new step's support leg (the foot that has just touched down).
 //
@@ -154,11 +162,20 @@ class ClosedLoop {
 
   const SimRobot& robot() const noexcept { return *robot_; }
   const SimParameters& simParameters() const noexcept { return sim_; }
+  /// Runs that continued from a resume point (SimParameters::snapshots; tests, benchmarks).
+  int resumedRuns() const noexcept { return resumed_runs_; }
 
  private:
+  struct RunState;
+  struct ResumePoint;
+  std::string prefixKey(const LoopConfig& c, bool without_phase) const;
+  void remember(const std::string& key, const SimRobot::State& robot, const RunState& run);
+
   SimParameters sim_;
   std::string model_path_;
   std::unique_ptr<SimRobot> robot_;
+  std::vector<ResumePoint> resume_;  // oldest first
+  int resumed_runs_ = 0;
 };
 
 /// Validate a LoopConfig (throws std::invalid_argument naming the field and its limit).
