@@ -226,8 +226,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   if (opt.lock_step) mp.answer_deadline = LocomotionModule::Parameters::kMaxAnswerDeadline;
 
   const JointArray pose = WalkingEngine(ep).standingPose();
-  SimRobot robot(opt.sim, opt.model_path.empty() ? SimRobot::defaultModelPath() : opt.model_path);
-  robot.reset(pose);
+  // Settled once, in the engine's standing pose (not first in the default pose and then again).
+  SimRobot robot(opt.sim, opt.model_path.empty() ? SimRobot::defaultModelPath() : opt.model_path, pose);
   MotorCommand hold;
   hold.position = pose;
   hold.stiffness.fill(1.0);

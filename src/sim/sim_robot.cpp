@@ -200,7 +200,11 @@ std::string SimRobot::defaultModelPath() {
   return env && *env ? std::string(env) : std::string(NAOWALK_SIM_MODEL_PATH);
 }
 
-SimRobot::SimRobot(const SimParameters& p, const std::string& model_path) : params_(p) {
+SimRobot::SimRobot(const SimParameters& p, const std::string& model_path)
+    : SimRobot(p, model_path, defaultStandingPose()) {}
+
+SimRobot::SimRobot(const SimParameters& p, const std::string& model_path, const JointArray& initial_pose)
+    : params_(p) {
   validate(params_);
   char error[1000] = "";
   {
@@ -217,12 +221,12 @@ SimRobot::SimRobot(const SimParameters& p, const std::string& model_path) : para
   forward_warmstart_.assign(static_cast<std::size_t>(model_->nv), 0.0);
   try {
     applyParameters();
+    reset(initial_pose);
   } catch (...) {
     mj_deleteData(data_);
     mj_deleteModel(model_);
     throw;
   }
-  reset(defaultStandingPose());
 }
 
 SimRobot::~SimRobot() {

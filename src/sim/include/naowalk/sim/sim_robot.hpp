@@ -108,6 +108,9 @@ class SimRobot {
 
   /// Loads the model; throws std::invalid_argument (bad parameter) or std::runtime_error (model).
   explicit SimRobot(const SimParameters& p, const std::string& model_path = defaultModelPath());
+  /// The same, settled in `initial_pose` (= reset(initial_pose)) instead of defaultStandingPose(): one settle
+  /// instead of two for a caller that resets to its own pose at once.
+  SimRobot(const SimParameters& p, const std::string& model_path, const JointArray& initial_pose);
   ~SimRobot();
   SimRobot(const SimRobot&) = delete;
   SimRobot& operator=(const SimRobot&) = delete;
