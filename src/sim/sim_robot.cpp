@@ -99,6 +99,9 @@ struct SimRobot::State::Data {
   Eigen::Matrix3d held_orientation = Eigen::Matrix3d::Identity();
   Eigen::Vector2d held_position = Eigen::Vector2d::Zero();
   Eigen::Vector3d hold_pivot = Eigen::Vector3d::Zero();
+  double held_height = 0.0;
+  bool held_in_air = false;
+  std::array<ServoState, kJointCount> servo_state{};
   std::mt19937_64 rng;
   std::normal_distribution<double> normal{0.0, 1.0};
 };
@@ -152,6 +155,9 @@ void SimRobot::saveState(State& out) const {
   s.held_orientation = held_orientation_;
   s.held_position = held_position_;
   s.hold_pivot = hold_pivot_;
+  s.held_height = held_height_;
+  s.held_in_air = held_in_air_;
+  s.servo_state = servo_state_;
   s.rng = rng_;
   s.normal = normal_;
 }
@@ -176,6 +182,8 @@ void SimRobot::restoreState(const State& st) {
   std::copy(s.mocap_pos.begin(), s.mocap_pos.end(), d->mocap_pos);
   std::copy(s.mocap_quat.begin(), s.mocap_quat.end(), d->mocap_quat);
   std::copy(s.warning.begin(), s.warning.end(), d->warning);
+  // The hand in the air damps through the free joint's dof_damping (holdInAir), part of the model.
+  setFreeJointDamping(s.held_in_air ? kHandLinearDamping : 0.0, s.held_in_air ? kHandAngularDamping : 0.0);
   // What the end of a period (and of reset) computes from that state: the position, velocity and
   // acceleration stages with the sensors on (physicsPeriod switches them off only inside a period),
   // the same solve from the same warm start.
@@ -193,6 +201,9 @@ void SimRobot::restoreState(const State& st) {
   held_orientation_ = s.held_orientation;
   held_position_ = s.held_position;
   hold_pivot_ = s.hold_pivot;
+  held_height_ = s.held_height;
+  held_in_air_ = s.held_in_air;
+  servo_state_ = s.servo_state;
   rng_ = s.rng;
   normal_ = s.normal;
 }
