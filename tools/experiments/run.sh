@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate every number and figure of tools/experiments/experiments.md (issue 6) in one command:
 #   tools/experiments/run.sh [build-dir]        (default: build)
-# Builds naowalk-sim, runs tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations),
+# Builds naowalk-sim, runs the joint identification (joint-response) and the CoM phase comparison (com-phase.sh),
+# tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations),
 # the push envelope (push-sweep) and the model sensitivity (model-sensitivity over the variants of
 # tools/experiments/model-variants.ini), each a sweep on all cores, copies the metrics and the figures next to
 # the document (tools/experiments/results/, tools/experiments/figures/), and renders the frame sheets and videos
@@ -19,9 +20,16 @@ trap 'rm -rf "$out"' EXIT
 "$sim" --scenario push-walk-on-spot --push-impulse 3.0 --out "$out"/push-walk-on-spot
 "$sim" --scenario push-sweep --out "$out"/push-sweep
 "$sim" --scenario model-sensitivity --out "$out"/model-sensitivity >/dev/null
+"$sim" --scenario joint-response --out "$out"/joint-response >/dev/null
 res=tools/experiments/results
 fig=tools/experiments/figures
 mkdir -p "$res" "$fig"
+# The joint identification (issue 12): the fits and one figure per joint group (the trace, ~2.5 MB, is not kept).
+cp "$out"/joint-response/joint-response.json "$res"/
+for g in hip_yaw_pitch hip_roll hip_pitch knee_pitch ankle_pitch ankle_roll; do
+  if [ -f "$out/joint-response/joint-response_$g.png" ]; then cp "$out/joint-response/joint-response_$g.png" "$fig"/; fi
+done
+tools/experiments/com-phase.sh "$build"
 cp "$out"/tilt-release/metrics.json "$res"/tilt-release.json
 cp "$out"/push-walk-on-spot/metrics.json "$res"/push-walk-on-spot.json
 cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
