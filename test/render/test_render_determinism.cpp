@@ -4,6 +4,7 @@
 // own packet-timing diagnostics: packet gaps, cycle microseconds, the measured period).
 // Exits 77 (CTest: skipped) when this build has no rendering.
 #include "check.hpp"
+#include "render_test_main.hpp"
 
 #include "naowalk/sim/run_recorder.hpp"
 #include "naowalk/sim/scenario.hpp"
@@ -119,13 +120,4 @@ TEST_CASE(video_and_sheet_leave_trace_and_metrics_bit_identical) {
   fs::remove_all(dir, ec);
 }
 
-int main(int argc, char** argv) {
-#if !NAOWALK_SIM_HAVE_EGL
-  (void)argc;
-  (void)argv;
-  std::printf("SKIPPED: this build has no rendering (EGL headers missing at configure time)\n");
-  return 77;
-#else
-  return naowalk::test::runAll(argc, argv);
-#endif
-}
+NAOWALK_RENDER_TEST_MAIN()

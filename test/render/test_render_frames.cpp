@@ -3,6 +3,7 @@
 // it), the robot moves between them, and the overlays draw (CoM, capture point, support polygon, push arrow).
 // Exits 77 (CTest: skipped) when this build has no rendering (no EGL headers at configure time).
 #include "check.hpp"
+#include "render_test_main.hpp"
 
 #include "naowalk/sim/render.hpp"
 #include "naowalk/sim/sim_robot.hpp"
@@ -152,13 +153,4 @@ TEST_CASE(overlays_draw_com_capture_point_support_and_push) {
   CHECK_GT(orange_b, orange_a + 100);
 }
 
-int main(int argc, char** argv) {
-#if !NAOWALK_SIM_HAVE_EGL
-  (void)argc;
-  (void)argv;
-  std::printf("SKIPPED: this build has no rendering (EGL headers missing at configure time)\n");
-  return 77;
-#else
-  return naowalk::test::runAll(argc, argv);
-#endif
-}
+NAOWALK_RENDER_TEST_MAIN()
