@@ -172,6 +172,8 @@ void validateOptions(const JointResponseOptions& o) {
   const double amps[] = {o.step_small, o.step_large, o.chirp_amplitude};
   for (double a : amps)
     if (!(a > 0.0 && a <= 0.5)) throw std::invalid_argument("joint-response: step and chirp amplitudes must be in (0, 0.5] rad");
+  if (!(o.step_large_standing > 0.0 && o.step_large_standing <= 0.5))
+    throw std::invalid_argument("joint-response: step_large_standing must be in (0, 0.5] rad");
   if (!(o.step_speed >= 0.0 && o.step_speed <= 0.5))
     throw std::invalid_argument("joint-response: step_speed must be in [0, 0.5] rad (0: none)");
   if (!(o.chirp_f0 > 0.0 && o.chirp_f1 > o.chirp_f0 && o.chirp_seconds > 0.0 && o.chirp_seconds <= 60.0))
@@ -209,7 +211,7 @@ JointRun runOne(SimRobot& robot, const JointResponseOptions& o, const std::strin
   run.joint = joint;
   run.stiffness = stiffness;
   const double q0 = pose[index(lj.command)];
-  const std::vector<double> u = jointResponseCommand(o, joint, q0, dt, air && o.step_speed > 0.0);
+  const std::vector<double> u = jointResponseCommand(o, joint, q0, dt, air);
   JointArray stiff;
   stiff.fill(1.0);
   stiff[index(lj.command)] = stiffness;
@@ -338,7 +340,7 @@ bool meetsCalibrationTarget(const JointRun& r) {
 }
 
 std::vector<double> jointResponseCommand(const JointResponseOptions& o, int leg_joint, double q0, double dt,
-                                         bool speed_step) {
+                                         bool air) {
   const double s = kLeg[leg_joint].sign;
   std::vector<double> u;
   auto hold = [&](double value, double seconds) {
@@ -347,9 +349,9 @@ std::vector<double> jointResponseCommand(const JointResponseOptions& o, int leg_
   hold(0.0, kRest);
   hold(o.step_small, kHold);
   hold(0.0, kHold);
-  hold(o.step_large, kHold);
+  hold(air ? o.step_large : o.step_large_standing, kHold);
   hold(0.0, kHold);
-  if (speed_step) {
+  if (air && o.step_speed > 0.0) {
     hold(o.step_speed, kHold);
     hold(0.0, kHold);
   }

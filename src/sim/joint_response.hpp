@@ -18,8 +18,10 @@
 // the steps toward the joint's outer side (right roll joints negative), the chirp a sine of amplitude
 // chirp_amplitude whose frequency rises exponentially from chirp_f0 to chirp_f1. The speed step (0.5 rad)
 // is there because a linear PT2 with the real joints' T and D reaches only ~4.5 rad/s on a 0.2 rad step,
-// below their fitted V of 4–8.4 rad/s: without a larger step V would not be identified at all. Standing,
-// a 0.5 rad step would topple the robot, so it is left out there. Conditions:
+// below their fitted V of 4–8.4 rad/s: without a larger step V would not be identified at all. Standing, the
+// steps must not topple the unbalanced robot: the speed step is left out and the large step is
+// step_large_standing (0.1 rad: 0.2 rad at one ankle pitch tips the robot over 0.35 s after the step back).
+// Conditions:
 //     air      — a hand holds the torso 0.1 m above the floor (SimRobot::holdInAir): the legs hang free
 //     standing — the robot stands on the floor, only the one joint moves
 // "measured" is the joint angle as the device reports it (RawSensors::position: delayed, quantised).
@@ -76,6 +78,7 @@ Pt2Model calibrationTarget(int leg_joint);
 /// | joints          | –    | all 12         | indices into legJointName                        |
 /// | step_small      | rad  | 0.05           | first step                                       |
 /// | step_large      | rad  | 0.2            | second step                                      |
+/// | step_large_standing | rad | 0.1         | second step while standing (0.2 topples the robot) |
 /// | step_speed      | rad  | 0.5            | third step, air only (identifies V); 0: none      |
 /// | chirp_amplitude | rad  | 0.05           | chirp sine amplitude                             |
 /// | chirp_f0 / f1   | Hz   | 0.5 / 10       | chirp start / end frequency (exponential sweep)  |
@@ -87,6 +90,7 @@ struct JointResponseOptions {
   std::vector<int> joints{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
   double step_small = 0.05;
   double step_large = 0.2;
+  double step_large_standing = 0.1;  ///< the second step while standing
   double step_speed = 0.5;  ///< air only; 0: none
   double chirp_amplitude = 0.05;
   double chirp_f0 = 0.5;
@@ -109,9 +113,10 @@ struct JointRun {
 /// calibrationTarget(joint).
 bool meetsCalibrationTarget(const JointRun& r);
 
-/// The command sequence of one run (absolute angles) for a joint whose pose angle is q0.
+/// The command sequence of one run (absolute angles) for a joint whose pose angle is q0, in the air (with the
+/// speed step) or standing (the smaller large step, no speed step).
 std::vector<double> jointResponseCommand(const JointResponseOptions& o, int leg_joint, double q0, double dt,
-                                         bool speed_step);
+                                         bool air);
 
 /// Run and fit every (condition, joint, stiffness). Throws std::invalid_argument for a bad option.
 std::vector<JointRun> runJointResponse(const SimParameters& p, const JointResponseOptions& o);

@@ -82,4 +82,17 @@ TEST_CASE(calibrated_leg_joints_meet_the_real_joint_fits_in_the_air) {
   }
 }
 
+TEST_CASE(standing_steps_do_not_topple_the_robot) {
+  // The standing condition must identify the loaded joints, not a fall: 0.2 rad at one ankle pitch tipped the
+  // unbalanced robot, so standing uses step_large_standing (0.1 rad). Under load every joint is slower and
+  // overdamped compared with the air (measured D 1.2–2.2).
+  JointResponseOptions o;
+  o.conditions = {"standing"};
+  o.stiffnesses = {0.8};
+  for (const JointRun& r : runJointResponse(SimParameters(), o)) {
+    CHECK(!r.fell);
+    CHECK_GT(r.fit.model.D, 1.0);
+  }
+}
+
 NAOWALK_TEST_MAIN()
