@@ -46,13 +46,6 @@ const char* reasonName(int r) {
 
 }  // namespace
 
-std::string jsonMetric(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 // ================================================================== experiment 1
 
 TiltReleaseMetrics analyseTiltRelease(const LoopResult& run, double tilt, double rate_threshold,

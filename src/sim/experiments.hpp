@@ -36,6 +36,7 @@
 #pragma once
 
 #include "closed_loop.hpp"
+#include "json_metric.hpp"
 
 #include <functional>
 #include <string>
@@ -201,7 +202,4 @@ std::string toJson(const PushWalkMetrics& m);
 std::string envelopeJson(const Envelope& e);
 /// A Markdown table (rows: configuration × direction, columns: phases, mean) and the both/open ratios.
 std::string envelopeMarkdown(const Envelope& e);
-/// A metric for the JSON outputs: %.6g, null if not finite.
-std::string jsonMetric(double v);
-
 }  // namespace naowalk::sim

@@ -1,5 +1,7 @@
 #include "joint_response.hpp"
 
+#include "json_metric.hpp"
+
 #include "naowalk/sim/sim_robot.hpp"
 
 #include <mujoco/mujoco.h>
@@ -43,6 +45,9 @@ constexpr LegJoint kLeg[kLegJointCount] = {
     {"RAnklePitch", Joint::RAnklePitch, 1.0, 0.0190, 0.928, 8.31, &SimParameters::ankle_pitch},
     {"RAnkleRoll", Joint::RAnkleRoll, -1.0, 0.0190, 0.872, 5.52, &SimParameters::ankle_roll},
 };
+
+// The six servo groups (sim_parameters.ini sections servo_<name>), in the order of kLeg's left joints.
+constexpr const char* kLegGroupNames[6] = {"hip_yaw_pitch", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"};
 
 constexpr double kRest = 0.3, kHold = 0.6, kTailRest = 0.4;
 constexpr double kAirLift = 0.1, kAirSettle = 0.5;  // m, s
@@ -239,19 +244,12 @@ JointRun runOne(SimRobot& robot, const JointResponseOptions& o, const std::strin
   return run;
 }
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
 std::string fitJson(const Pt2Model& m, double rms_error, bool with_fit) {
   std::ostringstream s;
-  s << "{\"T\": " << num(m.T) << ", \"D\": " << num(m.D);
-  if (with_fit) s << ", \"K\": " << num(m.K);
-  s << ", \"V\": " << num(m.V);
-  if (with_fit) s << ", \"dead_time_s\": " << num(m.dead_time) << ", \"rms_fit_error_rad\": " << num(rms_error);
+  s << "{\"T\": " << jsonMetric(m.T) << ", \"D\": " << jsonMetric(m.D);
+  if (with_fit) s << ", \"K\": " << jsonMetric(m.K);
+  s << ", \"V\": " << jsonMetric(m.V);
+  if (with_fit) s << ", \"dead_time_s\": " << jsonMetric(m.dead_time) << ", \"rms_fit_error_rad\": " << jsonMetric(rms_error);
   s << "}";
   return s.str();
 }
@@ -313,7 +311,6 @@ Pt2Fit fitPt2(const std::vector<double>& u, const std::vector<double>& y, double
 }
 
 const char* legJointName(int j) { return kLeg[j].name; }
-Joint legJointCommand(int j) { return kLeg[j].command; }
 
 Pt2Model realJointFit(int j) {
   Pt2Model m;
@@ -440,7 +437,7 @@ void writeJointResponse(const std::vector<JointRun>& runs, const SimParameters& 
   }
   j << ",\n  \"calibration_check\": {\"condition\": \"air\", \"stiffness\": 0.8, \"rule\": \"T within 20 %, D within 0.1, V within 20 % of pt2_target\", \"joints\": "
     << checked << ", \"met\": " << met << ", \"missed\": [" << misses.str() << "]},\n";
-  j << "  \"control_period_s\": " << num(p.control_period) << ", \"delay_cycles\": " << p.delay_cycles << "\n}\n";
+  j << "  \"control_period_s\": " << jsonMetric(p.control_period) << ", \"delay_cycles\": " << p.delay_cycles << "\n}\n";
   {
     std::ofstream f(dir / "joint-response.json");
     f << j.str();
@@ -461,9 +458,8 @@ void writeJointResponse(const std::vector<JointRun>& runs, const SimParameters& 
   if (!figures || std::system("command -v gnuplot >/dev/null 2>&1") != 0) return;
   // A figure per joint group (hip yaw-pitch, hip roll, …; left joints): the first 3 s (the two steps) of the
   // simulated joint (air and standing, stiffness 0.8) and the real joint's PT2 fed with the same command.
-  const char* groups[] = {"hip_yaw_pitch", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"};
   for (int g = 0; g < 6; ++g) {
-    const fs::path data = dir / (std::string("joint-response_") + groups[g] + ".dat");
+    const fs::path data = dir / (std::string("joint-response_") + kLegGroupNames[g] + ".dat");
     std::ofstream d(data);
     int blocks = 0;
     std::string titles;
@@ -488,7 +484,7 @@ void writeJointResponse(const std::vector<JointRun>& runs, const SimParameters& 
     if (blocks == 0) continue;
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,420 font ',10'\nset output '"
-       << (dir / (std::string("joint-response_") + groups[g] + ".png")).string() << "'\nset grid\nset xlabel 't [s]'\n"
+       << (dir / (std::string("joint-response_") + kLegGroupNames[g] + ".png")).string() << "'\nset grid\nset xlabel 't [s]'\n"
        << "set ylabel 'deviation from the pose [rad]'\nset title '" << kLeg[g].name
        << ": simulated joint (stiffness 0.8) vs the real joint PT2 fit (B-Human), same command'\nset key top right\n"
        << "plot '" << data.string() << "' index 0 using 1:2 with steps lc rgb '#999999' title 'command', "
@@ -496,10 +492,10 @@ void writeJointResponse(const std::vector<JointRun>& runs, const SimParameters& 
        << "'' index 0 using 1:3 with lines lw 2 lc rgb '#1f77b4' title 'sim, air'";
     if (blocks > 1) gp << ", '' index 1 using 1:3 with lines lw 2 lc rgb '#2ca02c' title 'sim, standing'";
     gp << "\n";
-    const fs::path script = dir / (std::string("joint-response_") + groups[g] + ".gp");
+    const fs::path script = dir / (std::string("joint-response_") + kLegGroupNames[g] + ".gp");
     std::ofstream(script) << gp.str();
     const std::string cmd = "gnuplot '" + script.string() + "' 1>&2";
-    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "joint-response: gnuplot failed for %s\n", groups[g]);
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "joint-response: gnuplot failed for %s\n", kLegGroupNames[g]);
   }
 }
 
@@ -519,8 +515,8 @@ SimParameters calibrateServos(SimParameters p, int iterations, std::ostream& log
     log << "iteration " << it << ":";
     for (const JointRun& r : runs) {
       const Pt2Model t = calibrationTarget(r.joint), f = r.fit.model;
-      log << "  " << kLeg[r.joint].name << " T " << num(f.T) << "/" << num(t.T) << " D " << num(f.D) << "/"
-          << num(t.D) << " V " << num(f.V) << "/" << num(t.V);
+      log << "  " << kLeg[r.joint].name << " T " << jsonMetric(f.T) << "/" << jsonMetric(t.T) << " D " << jsonMetric(f.D) << "/"
+          << jsonMetric(t.D) << " V " << jsonMetric(f.V) << "/" << jsonMetric(t.V);
       if (it == iterations) continue;
       // Fixed-point steps on the filter, damped (exponent 0.7) against overshoot: the servo behind the
       // filter adds its own lag, so the filter's T_f, D_f and speed limit end a little off the targets.
@@ -535,14 +531,13 @@ SimParameters calibrateServos(SimParameters p, int iterations, std::ostream& log
 }
 
 void writeLegServoSections(const SimParameters& p, std::ostream& out) {
-  const char* names[] = {"hip_yaw_pitch", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"};
   for (int g = 0; g < 6; ++g) {
     const ServoGroup& s = p.*kLeg[g].group;
-    out << "[servo_" << names[g] << "]\nkp = " << num(s.kp) << "\nkd = " << num(s.kd) << "\ntorque_max = "
-        << num(s.torque_max) << "\ndamping = " << num(s.damping) << "\narmature = " << num(s.armature)
-        << "\nfrictionloss = " << num(s.frictionloss) << "\nvelocity_max = " << num(s.velocity_max)
-        << "\nplay = " << num(s.play) << "\nfilter_time = " << num(s.filter_time) << "\nfilter_damping = "
-        << num(s.filter_damping) << "\n\n";
+    out << "[servo_" << kLegGroupNames[g] << "]\nkp = " << jsonMetric(s.kp) << "\nkd = " << jsonMetric(s.kd) << "\ntorque_max = "
+        << jsonMetric(s.torque_max) << "\ndamping = " << jsonMetric(s.damping) << "\narmature = " << jsonMetric(s.armature)
+        << "\nfrictionloss = " << jsonMetric(s.frictionloss) << "\nvelocity_max = " << jsonMetric(s.velocity_max)
+        << "\nplay = " << jsonMetric(s.play) << "\nfilter_time = " << jsonMetric(s.filter_time) << "\nfilter_damping = "
+        << jsonMetric(s.filter_damping) << "\n\n";
   }
 }
 

@@ -60,11 +60,10 @@ struct Pt2Fit {
 /// dead time ∈ [0, 0.1] s). u and y must have the same length ≥ 10.
 Pt2Fit fitPt2(const std::vector<double>& u, const std::vector<double>& y, double dt);
 
-/// The 12 leg joints in the order of the report. The model's RHipYawPitch is not a LoLA joint: jointIndex
-/// returns LHipYawPitch's command index for both.
+/// The 12 leg joints in the order of the report (left, then right; RHipYawPitch is commanded through
+/// LHipYawPitch, the one motor, and is not a LoLA joint).
 inline constexpr int kLegJointCount = 12;
 const char* legJointName(int leg_joint);
-Joint legJointCommand(int leg_joint);
 
 /// B-Human's PT2 fit of the real joint (src/sim/model/README.md §7.1; K = 1).
 Pt2Model realJointFit(int leg_joint);
