@@ -92,18 +92,25 @@ std::vector<std::string> drawFigures(const fs::path& out, const std::string& tit
   return written;
 }
 
-/// "0.8,1": finite numbers, comma-separated (joint-response's stiffnesses).
-std::vector<double> parseNumberList(const std::string& text, const char* option) {
+/// A comma-separated list of numbers in [lo, hi] given to `option`, e.g. "0.8,1" (each at most once if
+/// `unique`); throws std::invalid_argument naming the item that is not `what` (e.g. "a number") or is
+/// repeated, or, with `noun`, that there is none.
+std::vector<double> parseNumberList(const std::string& text, const std::string& option, const std::string& what,
+                                    const std::string& noun, double lo = -HUGE_VAL, double hi = HUGE_VAL,
+                                    bool unique = false) {
   std::vector<double> out;
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v))
-      throw std::invalid_argument(std::string(option) + " '" + text + "': '" + item + "' is not a number");
+    if (item.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
+      throw std::invalid_argument(option + " '" + text + "': '" + item + "' is not " + what);
+    if (unique)
+      for (double p : out)
+        if (p == v) throw std::invalid_argument(option + " '" + text + "': " + item + " is given twice");
     out.push_back(v);
   }
-  if (out.empty()) throw std::invalid_argument(std::string(option) + ": give at least one value");
+  if (out.empty()) throw std::invalid_argument(option + ": give at least one " + noun);
   return out;
 }
 
@@ -126,7 +133,7 @@ int runJointResponseCli(const po::variables_map& vm) {
     std::stringstream in(vm["conditions"].as<std::string>());
     for (std::string c; std::getline(in, c, ',');) o.conditions.push_back(c);
   }
-  if (vm.count("stiffnesses")) o.stiffnesses = parseNumberList(vm["stiffnesses"].as<std::string>(), "--stiffnesses");
+  if (vm.count("stiffnesses")) o.stiffnesses = parseNumberList(vm["stiffnesses"].as<std::string>(), "--stiffnesses", "a number", "value");
   const std::vector<JointRun> runs = runJointResponse(p, o);
   writeJointResponse(runs, p, out, !vm.count("no-figures"));
   int met = 0, checked = 0;
@@ -146,20 +153,7 @@ int runJointResponseCli(const po::variables_map& vm) {
 
 /// "0,0.05,0.1": the push-sweep phases [s], each finite, >= 0 and given once.
 std::vector<double> parsePhases(const std::string& text) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v) || v < 0.0 || v > 1.0)
-      throw std::invalid_argument("--phases '" + text + "': '" + item + "' is not a phase in [0, 1] s");
-    for (double p : out)
-      if (p == v) throw std::invalid_argument("--phases '" + text + "': " + item + " is given twice");
-    out.push_back(v);
-  }
-  if (out.empty()) throw std::invalid_argument("--phases: give at least one phase");
-  return out;
+  return parseNumberList(text, "--phases", "a phase in [0, 1] s", "phase", 0.0, 1.0, true);
 }
 
 }  // namespace
