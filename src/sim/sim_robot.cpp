@@ -178,7 +178,6 @@ void SimRobot::restoreState(const State& st) {
   std::copy(s.qfrc_applied.begin(), s.qfrc_applied.end(), d->qfrc_applied);
   std::copy(s.xfrc_applied.begin(), s.xfrc_applied.end(), d->xfrc_applied);
   std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d->qacc_warmstart);
-  (void)m;
   std::copy(s.mocap_pos.begin(), s.mocap_pos.end(), d->mocap_pos);
   std::copy(s.mocap_quat.begin(), s.mocap_quat.end(), d->mocap_quat);
   std::copy(s.warning.begin(), s.warning.end(), d->warning);
