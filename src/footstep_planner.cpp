@@ -99,6 +99,9 @@ FootstepPlanner::FootstepPlanner(const Parameters& p) : p_(p) {
   require(std::isfinite(p.foot_heel) && p.foot_heel > 0.0, "foot_heel", "> 0 m");
   require(std::isfinite(p.foot_half_width) && p.foot_half_width > 0.0, "foot_half_width", "> 0 m");
   require(in(p.foot_clearance, 0.0, 1.0), "foot_clearance", "in [0, 1] m");
+  require(in(p.max_acceleration_x, 0.0, 100.0), "max_acceleration_x", "in [0, 100] m/s^2");
+  require(in(p.max_acceleration_y, 0.0, 100.0), "max_acceleration_y", "in [0, 100] m/s^2");
+  require(in(p.max_acceleration_theta, 0.0, 1000.0), "max_acceleration_theta", "in [0, 1000] rad/s^2");
   require(in(p.foot_separation, p.min_separation, p.max_separation), "foot_separation",
           "in [min_separation, max_separation]");
   require(p.foot_separation >= 2.0 * p.foot_half_width + p.foot_clearance, "foot_separation",
@@ -211,13 +214,33 @@ bool FootstepPlanner::parallelAtNominal(const Pose2& left, const Pose2& right) c
   return std::fabs(rel.x) <= kTol && std::fabs(rel.y + p_.foot_separation) <= kTol && std::fabs(rel.theta) <= kTol;
 }
 
+namespace {
+// `from` moved toward `to` by at most `limit` (limit 0: no limit).
+double ramp(double from, double to, double limit) {
+  if (!(limit > 0.0)) return to;
+  return from + std::clamp(to - from, -limit, limit);
+}
+}  // namespace
+
+Pose2 FootstepPlanner::rampedSpeed(const Step& last) const noexcept {
+  const Pose2 from = last.support == Support::Double ? Pose2{} : last.speed;
+  const WalkRequest& r = request_;
+  const bool moving = r.mode == WalkRequest::Mode::Velocity;
+  const double T = p_.step_duration;
+  return Pose2{ramp(from.x, moving ? r.vx : 0.0, p_.max_acceleration_x * T),
+               ramp(from.y, moving ? r.vy : 0.0, p_.max_acceleration_y * T),
+               ramp(from.theta, moving ? r.vtheta : 0.0, p_.max_acceleration_theta * T)};
+}
+
 Step FootstepPlanner::nextStep(const Step& last) const noexcept {
   Step n;
   n.t_begin = last.t_end;
   n.left = last.leftAtEnd();
   n.right = last.rightAtEnd();
 
-  const bool walking = walkingRequested();
+  const Pose2 speed = rampedSpeed(last);
+  const bool slowing = speed.x != 0.0 || speed.y != 0.0 || speed.theta != 0.0;  // a stop decelerates first
+  const bool walking = walkingRequested() || slowing;
   if (!walking && (last.support == Support::Double || parallelAtNominal(n.left, n.right))) {
     // Stop: feet already parallel at nominal separation → open-ended standing.
     n.support = Support::Double;
@@ -238,7 +261,9 @@ Step FootstepPlanner::nextStep(const Step& last) const noexcept {
   const Side sup = other(swing);
   const Pose2 support_pose = sup == Side::Left ? n.left : n.right;
   n.support = supportOf(sup);
-  const Pose2 rel = walking ? limitStep(swing, desiredRelative(swing, request_))
+  n.speed = walking ? speed : Pose2{};
+  const Pose2 rel = walking ? limitStep(swing, desiredRelative(swing, WalkRequest::velocity(speed.x, speed.y,
+                                                                                           speed.theta)))
                             : Pose2{0.0, sign(swing) * p_.foot_separation, 0.0};  // closing step of a stop
   n.swing_target = support_pose.compose(rel);
   n.t_end = n.t_begin + p_.step_duration;

@@ -219,12 +219,14 @@ double WalkingEngine::modelTargetEnergy() const {
   double last_begin = -1.0;
   for (int k = 0; k < 1500 && !cal.calibrated(); ++k) {
     const double t = k * T;
-    planner.update(t, t + static_cast<double>(N + 1) * T);
+    planner.update(t, t + static_cast<double>(N + 1) * T + params_.zmp.lead_time);
     zmp_.fill(planner.plan(), t, T, N, rx.data(), ry.data());
     y = mpc_y_.advance(y, mpc_y_.jerk(y, ry.data()));
     const StepPlan& plan = planner.plan();
-    const Step& st = plan[plan.indexAt(t + T)];
-    if (st.support == Support::Double || st.t_end - (t + T) > T + 1e-9 || st.t_begin == last_begin) continue;
+    // The exchange as timeExchange sees it: the ZMP reference's jump, zmp.lead_time before the touchdown.
+    const double ts = t + T + params_.zmp.lead_time;
+    const Step& st = plan[plan.indexAt(ts)];
+    if (st.support == Support::Double || st.t_end - ts > T + 1e-9 || st.t_begin == last_begin) continue;
     last_begin = st.t_begin;
     const Pose2 sup = st.supportFoot();
     cal.addExchange(StepTimingController::orbitalEnergy(y.x() - sup.y, y.y(), st.swing_target.y - sup.y,
@@ -272,7 +274,12 @@ Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, do
 void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   telemetry_.timing = StepTimingDecision{};
   telemetry_.timing_active = false;
-  if (current.support == Support::Double || t < current.swingBegin()) return;
+  // The rule times the exchange of the pendulum origin, i.e. the jump of the ZMP reference, which runs
+  // zmp.lead_time ahead of the foot's touchdown (zmp_reference.hpp): Δt_sch counts to that jump, E_t is
+  // measured there, and once the reference has moved to the next foot the step is no longer delayed (a
+  // delay then would pull the reference back onto the foot the robot is leaving).
+  const double to_switch = current.t_end - params_.zmp.lead_time - t;
+  if (current.support == Support::Double || t < current.swingBegin() || !(to_switch > 0.0)) return;
   const EstimatedState& e = telemetry_.estimate;
   StepTimingInput in;
   // Measured CoM relative to the support sole point (the pendulum origin). The measurement shows the
@@ -288,7 +295,7 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   in.com_vy = e.com.y() * k * sh + e.com_velocity.y() * ch;
   in.step_y = current.supportFoot().relative(current.swing_target).y;
   in.support = current.support == Support::Left ? Side::Left : Side::Right;
-  in.time_to_exchange = current.t_end - t;
+  in.time_to_exchange = to_switch;
   in.delay_applied = current.stretch;
   in.cycle_time = params_.cycle_time;
   in.swing_foot_loaded = e.contact[index(other(in.support))];
@@ -358,7 +365,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
     telemetry_.request_rejected = report.rejected;
     last_request_ = request;
   }
-  planner_.update(t, t + static_cast<double>(N + 1) * T);
+  planner_.update(t, t + static_cast<double>(N + 1) * T + params_.zmp.lead_time);
 
   // 2. State estimation from the measured joints and the IMU/FSRs (always: it is telemetry too).
   const Step& now = planner_.plan()[planner_.plan().indexAt(t)];
@@ -376,18 +383,33 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   //    commanded state shifted by the angular-velocity controller's y_c = −K_c·θ (Eq. 7, Fig. 4; plus the
   //    phase lead while standing); the offset enters the feedback only, and the commanded state is
   //    bounded in phase space (Fig. 5).
+  //    The controller works on the support foot's lateral axis n = (−sin ψ, cos ψ) (its sole angle is a roll of
+  //    that foot): after a turn the odometry y axis is no longer the robot's lateral direction, and an offset
+  //    along it pushed a turned robot forward or backward (it fell turning at 1 rad/s with the controller on).
   const bool avc_on = usesAvc(balance_);
-  const double support_y = side == Side::Left ? now.left.y : now.right.y;
+  const Pose2& support_pose = side == Side::Left ? now.left : now.right;
+  const Eigen::Vector2d n(-std::sin(support_pose.theta), std::cos(support_pose.theta));
+  const double support_lat = n.x() * support_pose.x + n.y() * support_pose.y;
   const EstimatedState& est = telemetry_.estimate;
-  telemetry_.avc = avc_.update({est.sole_angle, est.sole_angle_rate, state_y_, support_y, side, avc_on,
-                                walking});
-  const Eigen::Vector3d seen_y = avc_on ? telemetry_.avc.fused_state : state_y_;
-  const double ux = mpc_x_.jerk(state_x_, ref_x_.data());
+  const Eigen::Vector3d lat = n.x() * state_x_ + n.y() * state_y_;
+  telemetry_.avc = avc_.update({est.sole_angle, est.sole_angle_rate, lat, support_lat, side, avc_on, walking});
+  Eigen::Vector3d seen_x = state_x_, seen_y = state_y_;
+  if (avc_on) {
+    const Eigen::Vector3d d = telemetry_.avc.fused_state - lat;
+    seen_x += n.x() * d;
+    seen_y += n.y() * d;
+  }
+  const double ux = mpc_x_.jerk(seen_x, ref_x_.data());
   const double uy = mpc_y_.jerk(seen_y, ref_y_.data());
   state_x_ = mpc_x_.advance(state_x_, ux);
   state_y_ = mpc_y_.advance(state_y_, uy);
   telemetry_.commanded_bounds = PhaseBoundReport{};
-  if (avc_on) state_y_ = avc_.bound(state_y_, support_y, side, &telemetry_.commanded_bounds);
+  if (avc_on) {
+    const Eigen::Vector3d lat1 = n.x() * state_x_ + n.y() * state_y_;
+    const Eigen::Vector3d d = avc_.bound(lat1, support_lat, side, &telemetry_.commanded_bounds) - lat1;
+    state_x_ += n.x() * d;
+    state_y_ += n.y() * d;
+  }
 
   // 6. Feet at the commanded instant t_{k+1}.
   const double t1 = t + T;

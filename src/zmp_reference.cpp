@@ -15,6 +15,8 @@ ZmpReference::ZmpReference(const Parameters& p) : p_(p) {
     throw std::invalid_argument("ZmpReference::Parameters::lateral_inward_offset must be in [-0.04, 0.04] m");
   if (!(std::isfinite(p.forward_offset) && p.forward_offset >= -0.05 && p.forward_offset <= 0.10))
     throw std::invalid_argument("ZmpReference::Parameters::forward_offset must be in [-0.05, 0.10] m");
+  if (!(std::isfinite(p.lead_time) && p.lead_time >= 0.0 && p.lead_time <= 0.2))
+    throw std::invalid_argument("ZmpReference::Parameters::lead_time must be in [0, 0.2] s");
 }
 
 Support ZmpReference::phase(const Step& s, double t) noexcept {
@@ -60,6 +62,7 @@ Eigen::Vector2d ZmpReference::atIndex(const StepPlan& plan, std::size_t i, doubl
 
 Eigen::Vector2d ZmpReference::at(const StepPlan& plan, double t) const noexcept {
   if (std::isnan(t)) t = plan.empty() ? 0.0 : plan.front().t_begin;
+  t += p_.lead_time;
   return atIndex(plan, plan.indexAt(t), t);
 }
 
@@ -69,7 +72,7 @@ void ZmpReference::fill(const StepPlan& plan, double t0, double dt, std::size_t 
   const bool monotone = std::isfinite(t0) && std::isfinite(dt) && dt > 0.0;
   if (!monotone || plan.empty()) {
     for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector2d z = at(plan, t0 + dt * static_cast<double>(i + 1));
+      const Eigen::Vector2d z = at(plan, t0 + dt * static_cast<double>(i + 1));  // at() adds the lead
       x_out[i] = z.x();
       y_out[i] = z.y();
     }
@@ -80,13 +83,13 @@ void ZmpReference::fill(const StepPlan& plan, double t0, double dt, std::size_t 
   // The arithmetic per sample is that of transfer(), so the result equals at() bit for bit.
   std::size_t i = 0, idx = 0;
   while (i < n) {
-    const double t_first = t0 + dt * static_cast<double>(i + 1);
+    const double t_first = t0 + dt * static_cast<double>(i + 1) + p_.lead_time;
     while (idx + 1 < plan.size() && !(t_first < plan[idx].t_end)) ++idx;
     const Step& step = plan[idx];
     const bool last = idx + 1 == plan.size();
     const Eigen::Vector2d from = transferOrigin(plan, idx), target = point(step);
     for (; i < n; ++i) {
-      const double t = t0 + dt * static_cast<double>(i + 1);
+      const double t = t0 + dt * static_cast<double>(i + 1) + p_.lead_time;  // as at() adds it
       if (!last && !(t < step.t_end)) break;
       const Eigen::Vector2d z = transfer(step, from, target, t);
       x_out[i] = z.x();

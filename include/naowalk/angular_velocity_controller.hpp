@@ -8,7 +8,11 @@
 // proportional yield acts through the MPC after the 40 ms lag and arrives about half a rocking period
 // (≈ 0.45 s) late; the lead restores the phase paper §4.1 asks for (FZMP away from the rotation axis while
 // θ grows, toward it while θ shrinks): tilt-release rebound reduction 0.24 → 0.79
-// (tools/experiments/experiments.md). While walking the lead is off by default (walking_rate_time 0).
+// (tools/experiments/experiments.md). While walking the lead is walking_rate_time (0.15 s): on the calibrated
+// simulated Nao (compliant joints with gear play) the robot rocks on its sole edges at the step frequency with
+// about 2.5 times the commanded sway; Eq. 7 alone acts on that rocking half a period late and made it worse
+// (torso roll 0.081 rad on the spot against 0.050 open loop), the lead damps it (0.026 rad; forward 0.3 m/s
+// 0.022 against 0.070 rad; sideways 0.2 m/s walked at 0.166 against 0.117 m/s).
 //
 // Sign convention. θ is signed in the lateral plane: θ > 0 when the sole has rotated so that the robot
 // leans toward +y (left). The offset y_c [m] is added to the lateral CoM position of the state the lateral
@@ -55,7 +59,7 @@
 // | gain       | m/rad | 0.5     | K_c of Eq. 7 (paper §5)                                              |
 // | max_offset | m     | 0.10    | |y_c| limit (one sole width; 0.05 cost 0.2 of tilt-release reduction) |
 // | rate_time  | s     | 0.2     | standing: phase lead τ_d, y_c = −K_c (θ + τ_d θ̇) (0: Eq. 7 alone)    |
-// | walking_rate_time | s | 0.0  | the same while walking (the gyro carries the gait's own rocking)     |
+// | walking_rate_time | s | 0.15 | the same while walking (damps the gait's own rocking, see above)     |
 // | lag_cycles | –     | 4       | system lag (paper §4.1: 4 cycles of 10 ms), for `delayed_state`      |
 // | bounds     |       |         | LateralPhaseBounds::Parameters, applied to fused and commanded state |
 #pragma once
@@ -133,7 +137,7 @@ class AngularVelocityController {
     double gain = 0.5;
     double max_offset = 0.10;
     double rate_time = 0.2;
-    double walking_rate_time = 0.0;
+    double walking_rate_time = 0.15;
     int lag_cycles = 4;
     LateralPhaseBounds::Parameters bounds;
   };

@@ -29,6 +29,13 @@
 //     turn (bisection, bounded). Hence the effective minimum separation of parallel feet is
 //     max(min_separation, 2·foot_half_width + foot_clearance) = 0.095 m with the defaults.
 //
+// Acceleration limits: each step walks `speed`, the previous step's speed moved toward the request by at
+// most max_acceleration·step_duration per component (standing counts as speed 0). Standing → 0.3 m/s takes
+// four steps (1 s) with the defaults; a Stand request first slows down the same way, then closes the feet.
+// Why: a step that jumps from 0 to the full step length asks the CoM for the whole acceleration within one
+// step, and the simulated Nao, like the real one, tipped over on such starts, stops and reversals; the
+// defaults are about rUNSWift's per-step change limits (0.06 m/s forward, 0.1 m/s sideways per step).
+//
 // Start, stop and request changes:
 //   * Standing is an open-ended Support::Double step (t_end = +∞). A walking request while standing ends
 //     it `start_delay` after the first update() that sees the request; then stepping starts.
@@ -49,16 +56,19 @@
 // | double_support_share | 1    | 0.05    | fraction of each step with both feet down at its start, [0, 1)    |
 // | foot_separation      | m    | 0.10    | nominal distance between foot centres (standing, on the spot)      |
 // | min_separation       | m    | 0.088   | minimum lateral distance swing↔support foot, support frame, > 0   |
-// | max_separation       | m    | 0.16    | maximum lateral distance swing↔support foot, support frame        |
+// | max_separation       | m    | 0.20    | maximum lateral distance swing↔support foot, support frame (0.2 m/s sideways) |
 // | max_step_forward     | m    | 0.08    | max swing-foot x ahead of the support foot per step, ≥ 0          |
-// | max_step_backward    | m    | 0.04    | max swing-foot x behind the support foot per step, ≥ 0            |
-// | max_step_turn        | rad  | 0.5     | max |yaw| of the swing foot relative to the support foot, [0, 1]  |
+// | max_step_backward    | m    | 0.05    | max swing-foot x behind the support foot per step, ≥ 0 (0.2 m/s)  |
+// | max_step_turn        | rad  | 0.8     | max |yaw| of the swing foot relative to the support foot, [0, 1] (1.6 rad/s) |
 // | start_delay          | s    | 0.25    | standing → first step: double support kept after the request, ≥ 0 |
 // | stand_transfer       | s    | 0.0125  | ZMP transfer to the midpoint at the start of a final stand, ≥ 0   |
 // | foot_toe             | m    | 0.10    | foot rectangle: extent ahead of the foot frame, > 0               |
 // | foot_heel            | m    | 0.05    | foot rectangle: extent behind the foot frame, > 0                 |
 // | foot_half_width      | m    | 0.045   | foot rectangle: half width, > 0                                   |
 // | foot_clearance       | m    | 0.005   | minimum gap kept between the feet (lane rule above), ≥ 0          |
+// | max_acceleration_x   | m/s² | 0.3     | vx changes by at most this × step_duration per step, ≥ 0 (0: none) |
+// | max_acceleration_y   | m/s² | 0.4     | the same for vy                                                    |
+// | max_acceleration_theta | rad/s² | 4.0 | the same for vθ                                                    |
 // Also: min_separation < max_separation, min_separation ≤ foot_separation ≤ max_separation and
 // foot_separation ≥ 2·foot_half_width + foot_clearance (otherwise standing feet would overlap).
 #pragma once
@@ -83,6 +93,7 @@ struct Step {
   double t_end = 0.0;         ///< s; t_end − t_begin = nominal duration + stretch (Double: may be +∞)
   double double_support = 0.0;  ///< s of double support at the start of the step
   double stretch = 0.0;         ///< s added to this step by the step-timing controller
+  Pose2 speed;                  ///< (vx, vy, vθ) this step walks [m/s, m/s, rad/s], after the acceleration limits; 0 standing
 
   /// The foot carrying the robot. Double: the left foot (so "support frame" is always defined).
   Pose2 supportFoot() const;
@@ -147,16 +158,19 @@ class FootstepPlanner {
     double double_support_share = 0.05;
     double foot_separation = 0.10;
     double min_separation = 0.088;
-    double max_separation = 0.16;
+    double max_separation = 0.20;
     double max_step_forward = 0.08;
-    double max_step_backward = 0.04;
-    double max_step_turn = 0.5;
+    double max_step_backward = 0.05;
+    double max_step_turn = 0.8;
     double start_delay = 0.25;
     double stand_transfer = 0.0125;
     double foot_toe = 0.10;
     double foot_heel = 0.05;
     double foot_half_width = 0.045;
     double foot_clearance = 0.005;
+    double max_acceleration_x = 0.3;      ///< m/s², change of vx between steps (0: none)
+    double max_acceleration_y = 0.4;      ///< m/s², change of vy between steps (0: none)
+    double max_acceleration_theta = 4.0;  ///< rad/s², change of vθ between steps (0: none)
   };
 
   /// What setRequest did. `rejected`: Velocity mode with a non-finite component, or an invalid mode; the
@@ -211,6 +225,8 @@ class FootstepPlanner {
   void replan(double t_now) noexcept;
   void extend(double t_now, double plan_until) noexcept;
   Step nextStep(const Step& last) const noexcept;
+  /// The speed of the step after `last`: last's speed moved toward the request within the acceleration limits.
+  Pose2 rampedSpeed(const Step& last) const noexcept;
   Pose2 desiredRelative(Side swing_side, const WalkRequest& r) const noexcept;
   double requiredSeparation(double x, double theta) const noexcept;  // canonical (left swing) frame
   bool parallelAtNominal(const Pose2& left, const Pose2& right) const noexcept;

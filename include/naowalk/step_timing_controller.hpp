@@ -173,13 +173,16 @@ class StepTimingController {
 /// the next `exchanges` are recorded, and E_t = min(recorded) − margin. Taking the minimum minus a small
 /// margin keeps Δt_smin below Δt_sch at every nominal exchange, so the rule is silent in undisturbed
 /// walking (paper-notes.md §3: the uncalibrated pure-LIPM target adds ~20 ms to every nominal step).
+/// The margin is 0.02 m²/s², not a hair: the first steps are measured while the planner still accelerates,
+/// and the calibrated simulated Nao's exchange energy scatters by about that much from step to step at
+/// speed; with 0.001 the edge bound fired on undisturbed steps and the 0.3 m/s walk fell (experiments.md).
 ///
 /// Parameters
 /// | name           | unit  | default | meaning                                                 |
 /// |----------------|-------|---------|---------------------------------------------------------|
 /// | skip_exchanges | –     | 2       | start-up exchanges ignored                              |
 /// | exchanges      | –     | 4       | exchanges recorded before the target is fixed (≥ 1)     |
-/// | margin         | m²/s² | 0.001   | E_t is set this far below the smallest recorded energy  |
+/// | margin         | m²/s² | 0.02    | E_t is set this far below the smallest recorded energy  |
 /// | fallback       | m²/s² | −0.037  | target() before calibration completes (paper-notes.md §3 value)  |
 /// | plausible_min  | m²/s² | −1.0    | samples outside [plausible_min, plausible_max] rejected |
 /// | plausible_max  | m²/s² | 0.5     |                                                         |
@@ -188,7 +191,7 @@ class TargetEnergyCalibrator {
   struct Parameters {
     int skip_exchanges = 2;
     int exchanges = 4;
-    double margin = 0.001;
+    double margin = 0.02;
     double fallback = -0.037;
     double plausible_min = -1.0;
     double plausible_max = 0.5;

@@ -72,6 +72,13 @@ struct Telemetry {
   bool target_energy_calibrated = false;  ///< E_t measured on this robot's nominal gait
 };
 
+/// The engine's step-timing parameters: the paper's, with halfway_fraction 0.30 (WalkingEngine::Parameters::timing).
+inline StepTimingController::Parameters engineTiming() {
+  StepTimingController::Parameters t;
+  t.halfway_fraction = 0.30;
+  return t;
+}
+
 class WalkingEngine {
  public:
   /// Engine parameters (each component documents its own table in its header).
@@ -88,7 +95,7 @@ class WalkingEngine {
   /// | mpc.* | | | PreviewMpc::Parameters (r_over_q, horizon; T and h come from above) |
   /// | planner.* | | | FootstepPlanner::Parameters |
   /// | zmp.* | | | ZmpReference::Parameters |
-  /// | swing.* | | | SwingFootTrajectory::Parameters (engine default step_height 0.006 m, see below) |
+  /// | swing.* | | | SwingFootTrajectory::Parameters (engine default step_height 0.013 m, see below) |
   /// | kinematics.* | | | LegKinematics::Parameters |
   /// | estimator.* | | | StateEstimator::Parameters (cycle_time is taken from above) |
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
@@ -107,15 +114,20 @@ class WalkingEngine {
     PreviewMpc::Parameters mpc;
     FootstepPlanner::Parameters planner;
     ZmpReference::Parameters zmp;
-    /// Step height 6 mm (the component's own default is 15 mm): on the simulated Nao a 15 mm lift made the
-    /// walk on the spot rock over the sole edges every step (loaded sole roll 0.086 rad; the vertical
-    /// acceleration of the swing leg is outside the cart-table model) and with it the measured CoM that the
-    /// balance controllers use; 5–6 mm keeps the soles flat (0.019 rad). Not a paper parameter (issue 6).
-    SwingFootTrajectory::Parameters swing{0.006};
+    /// Step height 13 mm (B-Human's; the component's own default is 15 mm). Issue 6 had chosen 6 mm because
+    /// a higher lift rocked the robot over its sole edges; that rocking came from lifting a foot that was
+    /// still loaded (the weight shift lagged the feet), which zmp.lead_time now removes. With 6 mm the swing
+    /// foot of the calibrated simulated Nao scuffed the floor at every step of a forward walk.
+    SwingFootTrajectory::Parameters swing{0.013};
     LegKinematics::Parameters kinematics;
     StateEstimator::Parameters estimator;
     AngularVelocityController::Parameters avc;
-    StepTimingController::Parameters timing;
+    /// The paper's rule with one change: the halfway fraction is 0.30 instead of the paper's 0.45. The rule
+    /// is evaluated at the jump of the ZMP reference (zmp.lead_time before the touchdown), where the CoM of
+    /// the calibrated simulated Nao, 90 ms behind its command, has covered only 0.3–0.45 of the way on
+    /// undisturbed steps: at 0.45 the rule delayed nearly every step at speed (forward 0.2 m/s: 0.134 m/s
+    /// walked, 0.3 m/s fell; with 0.30: 0.181 and 0.269 m/s).
+    StepTimingController::Parameters timing = engineTiming();
     TargetEnergyCalibrator::Parameters calibration;
     int target_energy_source = 2;
     BalanceMode balance = BalanceMode::Open;

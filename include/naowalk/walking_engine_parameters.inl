@@ -28,12 +28,17 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("planner.max_step_forward", p.planner.max_step_forward, "m", "step box: swing foot ahead of support");
   v("planner.max_step_backward", p.planner.max_step_backward, "m", "step box: swing foot behind support");
   v("planner.max_step_turn", p.planner.max_step_turn, "rad", "step box: turn per step");
+  v("planner.max_acceleration_x", p.planner.max_acceleration_x, "m/s^2", "vx change per step / step_duration (0: none)");
+  v("planner.max_acceleration_y", p.planner.max_acceleration_y, "m/s^2", "vy change per step / step_duration (0: none)");
+  v("planner.max_acceleration_theta", p.planner.max_acceleration_theta, "rad/s^2",
+    "vtheta change per step / step_duration (0: none)");
   v("planner.start_delay", p.planner.start_delay, "s", "double support between a walk request and lift-off");
   v("planner.stand_transfer", p.planner.stand_transfer, "s", "ZMP transfer into the midpoint when stopping");
   v("planner.foot_clearance", p.planner.foot_clearance, "m", "gap kept between the feet (no-crossing rule)");
   v("zmp.lateral_inward_offset", p.zmp.lateral_inward_offset, "m",
     "ZMP reference shifted toward the robot centre (paper: 0.01)");
   v("zmp.forward_offset", p.zmp.forward_offset, "m", "ZMP reference shifted forward of the foot (paper: 0.005)");
+  v("zmp.lead_time", p.zmp.lead_time, "s", "the ZMP reference runs ahead of the footstep plan (weight shift before lift-off)");
   v("swing.step_height", p.swing.step_height, "m", "apex height of the swing foot");
   v("estimator.accel_time_constant", p.estimator.accel_time_constant, "s",
     "complementary filter: accelerometer correction time constant");

@@ -13,12 +13,19 @@
 //   * During the first `double_support` seconds of a step: linear transfer from the previous step's point
 //     (or from this step's own feet midpoint if the plan holds no previous step) to this step's point.
 //   * Before the plan: as at its first instant; beyond its end: the last step's point. NaN t → plan start.
+//   * Lead: the reference at time t is the plan's ZMP at t + lead_time. The simulated Nao's CoM follows
+//     the commanded CoM about 90 ms late, its legs their joint commands about 50 ms late (the servo lag of
+//     the calibrated joints plus their compliance under the body's weight): without a lead the weight
+//     reaches the new support foot only after the swing foot has begun to lift, so the swing foot drags,
+//     slips and the robot rocks onto it. Leading the weight shift by the difference lets the foot lift
+//     unloaded (forward 0.2 m/s on the simulated Nao: 0.107 → 0.209 m/s measured; experiments.md).
 //
 // Parameters (ZmpReference::Parameters; the constructor throws std::invalid_argument naming the field):
 // | name                  | unit | default | meaning                                                        |
 // |-----------------------|------|---------|----------------------------------------------------------------|
 // | lateral_inward_offset | m    | 0.01    | ZMP offset from the foot centre towards the other foot, [−0.04, 0.04] |
 // | forward_offset        | m    | 0.005   | ZMP offset from the foot centre along the foot's x, [−0.05, 0.10]     |
+// | lead_time             | s    | 0.04    | the ZMP reference runs this far ahead of the footstep plan, [0, 0.2]  |
 #pragma once
 
 #include "naowalk/footstep_planner.hpp"
@@ -35,6 +42,7 @@ class ZmpReference {
   struct Parameters {
     double lateral_inward_offset = 0.01;  // paper §5
     double forward_offset = 0.005;        // paper §5
+    double lead_time = 0.04;              // not in the paper: the weight shift leads the feet (see above)
   };
 
   /// Default parameters (paper values).

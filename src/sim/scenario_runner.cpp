@@ -446,6 +446,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     row.roll_rate = (R.transpose() * g.torso_angular_velocity).x();
     row.gyro_x = robot.sensors().gyroscope[0];
     row.sole_roll = g.sole_roll;
+    row.sole_clearance = g.sole_clearance;
+    for (int f = 0; f < 2; ++f) row.sole_xy[f] = g.sole[f].translation().head<2>();
     row.foot_force = g.foot_force;
     row.fallen = g.fallen;
 
@@ -462,6 +464,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       row.step_stretch = tel.step_stretch;
       row.sole_angle = tel.estimate.sole_angle;
       row.avc_offset = tel.avc.offset;
+      row.com_measured = tel.estimate.com_odometry;
+      row.com_measured_vy = tel.estimate.com_velocity.y();
       // A new step began: the time to the exchange jumps up (src/design.md step 3; walking only).
       exchange = std::isfinite(prev_tte) && tel.time_to_exchange < 1e3 && tel.time_to_exchange > prev_tte + 0.5 * T;
       prev_tte = tel.time_to_exchange;

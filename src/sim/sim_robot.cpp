@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -708,6 +709,14 @@ GroundTruth SimRobot::truth() const noexcept {
     const Eigen::Matrix3d& R = t.sole[f].linear();
     t.sole_roll[f] = std::atan2(R(2, 1), R(2, 2));
     t.sole_pitch[f] = std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2)));
+    const int g = sole_geom_[f];
+    const Eigen::Isometry3d G = poseFrom(d->geom_xpos + 3 * g, d->geom_xmat + 9 * g);
+    const mjtNum* s = m->geom_size + 3 * g;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 8; ++k)
+      lowest = std::min(lowest, (G * Eigen::Vector3d((k & 1 ? 1 : -1) * s[0], (k & 2 ? 1 : -1) * s[1],
+                                                     (k & 4 ? 1 : -1) * s[2])).z());
+    t.sole_clearance[f] = lowest;
   }
   double fz_total = 0.0;
   Eigen::Vector2d moment = Eigen::Vector2d::Zero();

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <vector>
 
 using namespace naowalk;
 
@@ -67,8 +68,15 @@ struct GeometryStats {
   double max_x = -1e9, min_x = 1e9, max_sep = -1e9, min_sep = 1e9, max_turn = 0.0, min_lane = 1e9;
 };
 
-/// Every invariant of a plan; `stats` collects the extremes over single-support steps.
-void checkPlan(const StepPlan& plan, GeometryStats& stats) {
+/// Without the acceleration limits: for tests of what one request does to the next steps.
+FootstepPlanner::Parameters noRamp() {
+  FootstepPlanner::Parameters p;
+  p.max_acceleration_x = p.max_acceleration_y = p.max_acceleration_theta = 0.0;
+  return p;
+}
+
+/// Every invariant of a plan made with `box`; `stats` collects the extremes over single-support steps.
+void checkPlan(const StepPlan& plan, GeometryStats& stats, const FootstepPlanner::Parameters& box = {}) {
   CHECK_GE(plan.size(), std::size_t{1});
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const Step& s = plan[i];
@@ -90,11 +98,11 @@ void checkPlan(const StepPlan& plan, GeometryStats& stats) {
     const Pose2 rel = sup.relative(s.swing_target);
     const double sep = sign(side) * rel.y;
     // Nao step box (paper-notes.md §5).
-    CHECK_GE(rel.x, -0.04 - 1e-12);
-    CHECK_LE(rel.x, 0.08 + 1e-12);
-    CHECK_GE(sep, 0.088 - 1e-12);
-    CHECK_LE(sep, 0.16 + 1e-12);
-    CHECK_LE(std::fabs(rel.theta), 0.5 + 1e-12);
+    CHECK_GE(rel.x, -box.max_step_backward - 1e-12);
+    CHECK_LE(rel.x, box.max_step_forward + 1e-12);
+    CHECK_GE(sep, box.min_separation - 1e-12);
+    CHECK_LE(sep, box.max_separation + 1e-12);
+    CHECK_LE(std::fabs(rel.theta), box.max_step_turn + 1e-12);
     stats.max_x = std::max(stats.max_x, rel.x);
     stats.min_x = std::min(stats.min_x, rel.x);
     stats.max_sep = std::max(stats.max_sep, sep);
@@ -136,7 +144,7 @@ TEST_CASE(parameters_are_validated_with_the_field_name) {
   bad([](P& p) { p.step_duration = kNaN; }, "step_duration");
   bad([](P& p) { p.double_support_share = 1.0; }, "double_support_share");
   bad([](P& p) { p.double_support_share = -0.1; }, "double_support_share");
-  bad([](P& p) { p.foot_separation = 0.2; }, "foot_separation");
+  bad([](P& p) { p.foot_separation = 0.25; }, "foot_separation");
   bad([](P& p) { p.foot_separation = 0.09; }, "foot_separation");  // feet would overlap (< 0.095)
   bad([](P& p) { p.min_separation = 0.0; }, "min_separation");
   bad([](P& p) { p.max_separation = 0.08; }, "max_separation");
@@ -264,7 +272,7 @@ TEST_CASE(start_sequence_first_foot_and_delay) {
 }
 
 TEST_CASE(stand_during_start_delay_cancels_the_start) {
-  FootstepPlanner fp;
+  FootstepPlanner fp(noRamp());
   fp.reset(0.0, nominalLeft(), nominalRight());
   fp.setRequest(WalkRequest::velocity(0.1, 0.0, 0.0));
   run(fp, 0.0, 0.1);
@@ -285,9 +293,11 @@ TEST_CASE(stand_during_start_delay_cancels_the_start) {
 TEST_CASE(stop_sequence_ends_parallel_in_double_support) {
   const WalkRequest walks[] = {WalkRequest::velocity(0.2, 0.0, 0.0), WalkRequest::velocity(0.15, 0.06, 0.4),
                                WalkRequest::velocity(-0.1, -0.08, -0.7), WalkRequest::walkOnSpot()};
+  // Without acceleration limits: the stop itself (the deceleration before it is tested below).
+  const FootstepPlanner::Parameters no_ramp = noRamp();
   for (const WalkRequest& w : walks) {
     for (double t_stop : {3.013, 3.131, 3.25, 3.378}) {
-      FootstepPlanner fp;
+      FootstepPlanner fp(no_ramp);
       fp.reset(0.0, nominalLeft(), nominalRight());
       fp.setRequest(w);
       double t = run(fp, 0.0, t_stop);
@@ -322,6 +332,68 @@ TEST_CASE(stop_sequence_ends_parallel_in_double_support) {
   }
 }
 
+/// The speeds of the single-support steps of the plan from its current step on, in order.
+std::vector<Pose2> stepSpeeds(const FootstepPlanner& fp, double t) {
+  std::vector<Pose2> v;
+  const StepPlan& p = fp.plan();
+  for (std::size_t i = p.indexAt(t); i < p.size(); ++i)
+    if (p[i].support != Support::Double) v.push_back(p[i].speed);
+  return v;
+}
+
+TEST_CASE(acceleration_limits_ramp_starts_stops_and_reversals) {
+  // Defaults: 0.3 m/s², 0.4 m/s², 4 rad/s² at 0.25 s steps → at most 0.075 m/s, 0.1 m/s, 1 rad/s per step.
+  FootstepPlanner fp;
+  fp.reset(0.0, nominalLeft(), nominalRight());
+  fp.setRequest(WalkRequest::velocity(0.3, 0.0, 0.0));
+  fp.update(0.0, 3.0);
+  const std::vector<Pose2> start = stepSpeeds(fp, 0.0);
+  CHECK_GE(start.size(), std::size_t{6});
+  const double expect_x[] = {0.075, 0.15, 0.225, 0.3, 0.3, 0.3};
+  for (std::size_t i = 0; i < 6; ++i) CHECK_NEAR(start[i].x, expect_x[i], 1e-12);
+  // The step lengths follow: the first step lands 0.075·T ahead of the support foot.
+  const StepPlan& p = fp.plan();
+  CHECK_NEAR(p[1].supportFoot().relative(p[1].swing_target).x, 0.075 * 0.25, 1e-12);
+
+  // Reversal 0.3 → −0.2 m/s: through zero in steps of 0.075 m/s.
+  double t = run(fp, 0.0, 3.0);
+  fp.setRequest(WalkRequest::velocity(-0.2, 0.0, 0.0));
+  fp.update(t, t + 3.0);
+  const std::vector<Pose2> rev = stepSpeeds(fp, t);
+  CHECK_NEAR(rev.front().x, 0.3, 1e-12);  // the step already started is kept
+  for (std::size_t i = 1; i < rev.size(); ++i) CHECK_LE(std::fabs(rev[i].x - rev[i - 1].x), 0.075 + 1e-12);
+  CHECK_NEAR(rev.back().x, -0.2, 1e-12);
+
+  // Stand at speed: decelerate, then close the feet, then stand parallel.
+  t = run(fp, t, t + 4.0);
+  fp.setRequest(WalkRequest::stand());
+  fp.update(t, t + 5.0);
+  const std::vector<Pose2> stop = stepSpeeds(fp, t);
+  CHECK_NEAR(stop.front().x, -0.2, 1e-12);
+  CHECK_NEAR(stop[1].x, -0.125, 1e-12);
+  CHECK_NEAR(stop[2].x, -0.05, 1e-12);
+  CHECK_NEAR(stop[3].x, 0.0, 1e-12);  // the closing step
+  CHECK(fp.plan().back().support == Support::Double);
+  CHECK(std::isinf(fp.plan().back().t_end));
+  GeometryStats st;
+  checkPlan(fp.plan(), st);
+
+  // Sideways and turning ramps; limit 0 switches a ramp off.
+  FootstepPlanner::Parameters pp;
+  pp.max_acceleration_x = 0.0;
+  FootstepPlanner free_x(pp);
+  free_x.setRequest(WalkRequest::velocity(0.3, 0.2, 1.5));
+  free_x.update(0.0, 3.0);
+  const std::vector<Pose2> v = stepSpeeds(free_x, 0.0);
+  CHECK_NEAR(v[0].x, 0.3, 1e-12);
+  CHECK_NEAR(v[0].y, 0.1, 1e-12);
+  CHECK_NEAR(v[1].y, 0.2, 1e-12);
+  CHECK_NEAR(v[0].theta, 1.0, 1e-12);
+  CHECK_NEAR(v[1].theta, 1.5, 1e-12);
+  pp.max_acceleration_x = -1.0;
+  CHECK_THROWS_WITH((void)FootstepPlanner{pp}, std::invalid_argument, "max_acceleration_x");
+}
+
 TEST_CASE(request_clipping_is_reported) {
   FootstepPlanner fp;
   auto r = fp.setRequest(WalkRequest::velocity(1.0, 0.0, 0.0));
@@ -330,13 +402,13 @@ TEST_CASE(request_clipping_is_reported) {
   CHECK_NEAR(r.applied.vx, 0.32, 1e-12);  // 0.08 m per 0.25 s step
   r = fp.setRequest(WalkRequest::velocity(-1.0, 0.0, 0.0));
   CHECK(r.clipped);
-  CHECK_NEAR(r.applied.vx, -0.16, 1e-12);
+  CHECK_NEAR(r.applied.vx, -0.2, 1e-12);  // 0.05 m per step
   r = fp.setRequest(WalkRequest::velocity(0.0, -1.0, 0.0));
   CHECK(r.clipped);
-  CHECK_NEAR(r.applied.vy, -0.12, 1e-12);  // open to 0.16 m every other step
+  CHECK_NEAR(r.applied.vy, -0.2, 1e-12);  // open to 0.20 m every other step
   r = fp.setRequest(WalkRequest::velocity(0.0, 0.0, 5.0));
   CHECK(r.clipped);
-  CHECK_NEAR(r.applied.vtheta, 1.0, 1e-12);  // 0.5 rad every other step
+  CHECK_NEAR(r.applied.vtheta, 1.6, 1e-12);  // 0.8 rad every other step
   r = fp.setRequest(WalkRequest::velocity(0.1, 0.02, 0.3));
   CHECK(!r.clipped);
   CHECK(!r.rejected);
@@ -377,16 +449,16 @@ TEST_CASE(limit_step_widens_then_reduces_the_turn) {
   CHECK_NEAR(q.y, (0.05 + 0.045 * std::cos(0.25) + 0.05 * std::sin(0.25)) / std::cos(0.25), 1e-12);
   CHECK_GE(laneMargin(Pose2{}, q, Side::Left), -1e-12);
   CHECK_GE(laneMargin(q, Pose2{}, Side::Right), -1e-12);
-  // Full forward step with full toe-out: even 0.16 m is not enough → the turn is reduced.
-  q = fp.limitStep(Side::Left, {0.08, 0.10, 0.5}, &clipped);
+  // Full forward step with full toe-out: even 0.20 m is not enough → the turn is reduced.
+  q = fp.limitStep(Side::Left, {0.08, 0.10, 0.8}, &clipped);
   CHECK(clipped);
-  CHECK_LT(q.theta, 0.5);
-  CHECK_GT(q.theta, 0.3);
-  CHECK_NEAR(q.y, 0.16, 1e-9);
+  CHECK_LT(q.theta, 0.8);
+  CHECK_GT(q.theta, 0.4);
+  CHECK_NEAR(q.y, 0.20, 1e-9);
   CHECK_GE(laneMargin(Pose2{}, q, Side::Left), -1e-9);
   CHECK_GE(laneMargin(q, Pose2{}, Side::Right), -1e-9);
   // Mirror image for the right foot.
-  const Pose2 m = fp.limitStep(Side::Right, {0.08, -0.10, -0.5});
+  const Pose2 m = fp.limitStep(Side::Right, {0.08, -0.10, -0.8});
   CHECK_NEAR(m.x, q.x, 1e-15);
   CHECK_NEAR(m.y, -q.y, 1e-15);
   CHECK_NEAR(m.theta, -q.theta, 1e-15);
@@ -395,7 +467,7 @@ TEST_CASE(limit_step_widens_then_reduces_the_turn) {
   CHECK(clipped);
   CHECK_EQ(q.x, 0.08);
   CHECK_GE(q.y, 0.095);
-  CHECK_LE(q.theta, 0.5);
+  CHECK_LE(q.theta, 0.8);
   q = fp.limitStep(Side::Left, {kNaN, 0.1, 0.0}, &clipped);
   CHECK(clipped);
   CHECK_EQ(q.x, 0.0);
@@ -429,7 +501,7 @@ TEST_CASE(non_finite_request_is_rejected_and_previous_kept) {
 }
 
 TEST_CASE(request_change_applies_from_the_next_unstarted_step) {
-  FootstepPlanner fp;
+  FootstepPlanner fp(noRamp());
   fp.reset(0.0, nominalLeft(), nominalRight());
   fp.setRequest(WalkRequest::velocity(0.1, 0.0, 0.0));
   const double t = run(fp, 0.0, 1.13);  // mid-step (steps begin at 0.25 + k·0.25)

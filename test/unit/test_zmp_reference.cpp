@@ -57,6 +57,13 @@ StepPlan handPlan(double ds) {
   return p;
 }
 
+/// The paper's reference: no lead of the weight shift (the default leads by 0.04 s, tested below).
+ZmpReference paperReference() {
+  ZmpReference::Parameters p;
+  p.lead_time = 0.0;
+  return ZmpReference(p);
+}
+
 }  // namespace
 
 TEST_CASE(parameters_are_validated) {
@@ -69,10 +76,32 @@ TEST_CASE(parameters_are_validated) {
   p = {};
   p.forward_offset = 0.2;
   CHECK_THROWS_WITH((void)ZmpReference{p}, std::invalid_argument, "forward_offset");
+  p = {};
+  for (double bad : {-0.01, 0.25, kNaN}) {
+    p.lead_time = bad;
+    CHECK_THROWS_WITH((void)ZmpReference{p}, std::invalid_argument, "lead_time");
+  }
+}
+
+TEST_CASE(the_lead_samples_the_plan_ahead) {
+  // The default reference at t is the paper's at t + lead_time: the weight reaches the new support foot
+  // lead_time before the plan's exchange, so the jump of share 0 comes 0.04 s early.
+  const ZmpReference paper = paperReference();
+  const ZmpReference led;
+  CHECK_EQ(led.parameters().lead_time, 0.04);
+  const StepPlan p = handPlan(0.0125);
+  for (double t : {0.5, 0.95, 0.97, 1.0, 1.1, 1.2, 1.22, 1.3, 1.47, 2.0}) {
+    const Eigen::Vector2d a = led.at(p, t), b = paper.at(p, t + 0.04);
+    CHECK_EQ(a.x(), b.x());
+    CHECK_EQ(a.y(), b.y());
+  }
+  const StepPlan jump = handPlan(0.0);
+  CHECK_NEAR(led.at(jump, 1.21 + 1e-9).y(), paper.point(jump[2]).y(), 1e-15);  // already on the left foot
+  CHECK_NEAR(led.at(jump, 1.21 - 1e-9).y(), -0.04, 1e-15);                      // still on the right
 }
 
 TEST_CASE(single_support_offsets_are_inward_and_forward_for_both_feet) {
-  const ZmpReference zmp;
+  const ZmpReference zmp(paperReference());
   const StepPlan p = handPlan(0.0);
   // Right support, right foot at (0, −0.05, 0): inward = +y.
   Eigen::Vector2d z = zmp.at(p, 1.1);
@@ -102,7 +131,7 @@ TEST_CASE(single_support_offsets_are_inward_and_forward_for_both_feet) {
 }
 
 TEST_CASE(standing_uses_the_midpoint) {
-  const ZmpReference zmp;
+  const ZmpReference zmp(paperReference());
   const StepPlan p = handPlan(0.0);
   Eigen::Vector2d z = zmp.at(p, 0.5);
   CHECK_NEAR(z.x(), 0.005, 1e-15);
@@ -118,7 +147,7 @@ TEST_CASE(standing_uses_the_midpoint) {
 }
 
 TEST_CASE(share_zero_jumps_at_the_support_exchange) {
-  const ZmpReference zmp;
+  const ZmpReference zmp(paperReference());
   const StepPlan p = handPlan(0.0);
   const Eigen::Vector2d before = zmp.at(p, std::nextafter(1.25, 0.0));
   const Eigen::Vector2d after = zmp.at(p, 1.25);
@@ -133,7 +162,7 @@ TEST_CASE(share_zero_jumps_at_the_support_exchange) {
 }
 
 TEST_CASE(linear_transfer_inside_the_double_support_share) {
-  const ZmpReference zmp;
+  const ZmpReference zmp(paperReference());
   const double ds = 0.0125;  // 5 % of 0.25 s
   const StepPlan p = handPlan(ds);
   const Eigen::Vector2d from = zmp.point(p[1]), to = zmp.point(p[2]);

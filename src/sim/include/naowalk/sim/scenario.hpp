@@ -201,6 +201,10 @@ struct TraceRow {
   double roll_rate = 0.0;                             ///< rad/s, ground-truth angular velocity about torso x
   double gyro_x = 0.0;                                ///< rad/s, the raw sensor value sent
   std::array<double, 2> sole_roll{};                  ///< rad, ground truth, left/right
+  std::array<Eigen::Vector2d, 2> sole_xy{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  ///< m, sole frames, world
+  std::array<double, 2> sole_clearance{};             ///< m, lowest sole corner above the floor, left/right
+  Eigen::Vector2d com_measured = Eigen::Vector2d::Zero();  ///< m, the engine's measured CoM (odometry frame)
+  double com_measured_vy = 0.0;                        ///< m/s, its lateral velocity (support ground frame)
   std::array<double, 2> foot_force{};                 ///< N, ground truth
   int support = -1;                ///< engine: 0 left, 1 right, 2 double; −1 no telemetry
   double time_to_exchange = 0.0;   ///< s, engine (Δt_sch)

@@ -85,6 +85,7 @@ struct GroundTruth {
   std::array<Eigen::Isometry3d, 2> sole{Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()};
   std::array<double, 2> sole_roll{};   ///< rad, sole frame roll about world x (left, right)
   std::array<double, 2> sole_pitch{};  ///< rad
+  std::array<double, 2> sole_clearance{};  ///< m, lowest corner of the sole box above the floor (≤ 0 touching)
   std::array<double, 2> foot_force{};  ///< N, vertical floor reaction on each sole
   std::array<bool, 2> foot_contact{};  ///< foot_force > contact.threshold
   double torso_tilt = 0.0;             ///< rad, angle between torso z-axis and world z
