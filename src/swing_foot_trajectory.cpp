@@ -22,6 +22,8 @@ SwingFootTrajectory::SwingFootTrajectory() : SwingFootTrajectory(Parameters{}) {
 SwingFootTrajectory::SwingFootTrajectory(const Parameters& p) : p_(p) {
   if (!(std::isfinite(p.step_height) && p.step_height >= 0.0 && p.step_height <= 0.1))
     throw std::invalid_argument("SwingFootTrajectory::Parameters::step_height must be in [0, 0.1] m");
+  if (!(std::isfinite(p.travel_share) && p.travel_share > 0.0 && p.travel_share <= 1.0))
+    throw std::invalid_argument("SwingFootTrajectory::Parameters::travel_share must be in (0, 1]");
 }
 
 SwingFootTrajectory::Sample SwingFootTrajectory::evaluate(const Pose2& from_in, const Pose2& to_in, double elapsed,
@@ -41,12 +43,13 @@ SwingFootTrajectory::Sample SwingFootTrajectory::evaluate(const Pose2& from_in, 
   if (std::isnan(remaining)) remaining = nominal_swing - elapsed;
   if (!(remaining > 0.0)) remaining = 0.0;
 
-  // Horizontal: s = elapsed / T clamped; the velocity is zero once clamped.
+  // Horizontal: s = elapsed / (travel_share·T) clamped; the velocity is zero once clamped.
   const double T = nominal_swing;
-  const double s_raw = elapsed / T;
+  const double Th = p_.travel_share * T;
+  const double s_raw = elapsed / Th;
   const double s = std::min(s_raw, 1.0);
   const double b = bez(s);
-  const double bdot = s_raw < 1.0 ? bezDot(s) / T : 0.0;
+  const double bdot = s_raw < 1.0 ? bezDot(s) / Th : 0.0;
   out.position.x() = from.x + d.x() * b;
   out.position.y() = from.y + d.y() * b;
   out.yaw = from.theta + dyaw * b;

@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace naowalk {
 namespace {
@@ -122,6 +123,7 @@ WalkingEngine::WalkingEngine(const Parameters& p)
       estimator_(estimatorParameters(params_)),
       avc_(avcParameters(params_)),
       timing_(timingParameters(params_)),
+      sagittal_(params_.sagittal),
       balance_(params_.balance),
       ref_x_(static_cast<std::size_t>(mpc_x_.horizon())),
       ref_y_(static_cast<std::size_t>(mpc_y_.horizon())) {
@@ -155,6 +157,7 @@ void WalkingEngine::reset() noexcept {
   telemetry_ = Telemetry{};
   estimator_.reset();
   avc_.reset(state_y_);
+  sagittal_.reset();
   calibrator_.reset();
   timing_.setTargetEnergy(calibrator_.target());
   calibrated_step_begin_ = -1.0;
@@ -394,6 +397,10 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   const Eigen::Vector3d lat = n.x() * state_x_ + n.y() * state_y_;
   telemetry_.avc = avc_.update({est.sole_angle, est.sole_angle_rate, lat, support_lat, side, avc_on, walking});
   Eigen::Vector3d seen_x = state_x_, seen_y = state_y_;
+  // Sagittal feedback into the MPC (sagittal_balance.hpp), along the support foot's forward axis.
+  telemetry_.sagittal = sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T});
+  seen_x.x() += -n.y() * telemetry_.sagittal.com_offset;
+  seen_y.x() += n.x() * telemetry_.sagittal.com_offset;
   if (avc_on) {
     const Eigen::Vector3d d = telemetry_.avc.fused_state - lat;
     seen_x += n.x() * d;
@@ -432,7 +439,16 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   JointArray q = arm_pose_;
   placeTorsoAndSolve({state_x_.x(), state_y_.x(), params_.com_height}, torso_yaw, feet, left_weight, q);
 
-  // 8. Output.
+  // 8. Sagittal gyro balance on the legs that carry the robot (both in double support, never the swing leg).
+  const bool left_loaded = phase != Support::Right, right_loaded = phase != Support::Left;
+  for (const auto& [loaded, hip, ankle] : {std::tuple{left_loaded, Joint::LHipPitch, Joint::LAnklePitch},
+                                         std::tuple{right_loaded, Joint::RHipPitch, Joint::RAnklePitch}}) {
+    if (!loaded) continue;
+    q[index(hip)] += telemetry_.sagittal.hip;
+    q[index(ankle)] += telemetry_.sagittal.ankle;
+  }
+
+  // 9. Output.
   MotorCommand cmd;
   cmd.position = q;
   for (std::size_t i = 0; i < kJointCount; ++i) {

@@ -21,6 +21,7 @@
 // | name        | unit | default | meaning                                     |
 // |-------------|------|---------|---------------------------------------------|
 // | step_height | m    | 0.015   | apex height h of the swing foot, [0, 0.1]   |
+// | travel_share | –   | 1.0     | the horizontal motion completes after this share of the nominal swing, (0, 1] |
 #pragma once
 
 #include "naowalk/types.hpp"
@@ -33,6 +34,7 @@ class SwingFootTrajectory {
  public:
   struct Parameters {
     double step_height = 0.015;  ///< m, apex height of the swing foot
+    double travel_share = 1.0;   ///< share of the nominal swing in which the horizontal motion completes, (0, 1]
   };
 
   /// Default parameters.

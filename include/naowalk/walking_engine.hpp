@@ -17,6 +17,7 @@
 #include "naowalk/footstep_planner.hpp"
 #include "naowalk/leg_kinematics.hpp"
 #include "naowalk/preview_mpc.hpp"
+#include "naowalk/sagittal_balance.hpp"
 #include "naowalk/state_estimator.hpp"
 #include "naowalk/step_timing_controller.hpp"
 #include "naowalk/swing_foot_trajectory.hpp"
@@ -66,6 +67,7 @@ struct Telemetry {
   AngularVelocityOutput avc;        ///< y_c = −K_c θ (Eq. 7), fused state, phase-space clamp report
   PhaseBoundReport commanded_bounds;  ///< the clamp of the commanded lateral state (Fig. 5)
   StepTimingDecision timing;        ///< Δt_sch, Δt_smin, Δt_s, E_sw, delay and its reason (Fig. 7)
+  SagittalBalance::Output sagittal;  ///< the pitch gyro feedback at the support ankle and hip (not in the paper)
   bool timing_active = false;       ///< the rule was evaluated this cycle (single support, mode on)
   double step_stretch = 0.0;        ///< s of delay added to the current step so far
   double target_energy = 0.0;       ///< E_t in use [m²/s²]
@@ -101,6 +103,7 @@ class WalkingEngine {
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
   /// | timing.* | | | StepTimingController::Parameters (com_height from above) |
   /// | calibration.* | | | TargetEnergyCalibrator::Parameters |
+  /// | sagittal.* | | | SagittalBalance::Parameters (pitch gyro feedback at the support ankle and hip) |
   /// | target_energy_source | – | 2 | E_t of the step-timing rule: 0 = timing.target_energy as given, 1 = measured on |
   /// |  |  |  | the ideal cart-table gait at start-up, 2 = that, then re-measured on the robot's first nominal steps |
   struct Parameters {
@@ -118,7 +121,11 @@ class WalkingEngine {
     /// a higher lift rocked the robot over its sole edges; that rocking came from lifting a foot that was
     /// still loaded (the weight shift lagged the feet), which zmp.lead_time now removes. With 6 mm the swing
     /// foot of the calibrated simulated Nao scuffed the floor at every step of a forward walk.
-    SwingFootTrajectory::Parameters swing{0.013};
+    /// Travel share 0.8: the foot is over its target a fifth of the swing before touchdown. The support leg
+    /// sags under the robot's weight and the swing foot, 50 ms behind its command, touched down while still
+    /// short of its target: steps came out 80 % long (backward 0.2 m/s walked at 0.163, sideways 0.2 at
+    /// 0.167 m/s; with 0.8: 0.193 and 0.209 m/s).
+    SwingFootTrajectory::Parameters swing{0.013, 0.8};
     LegKinematics::Parameters kinematics;
     StateEstimator::Parameters estimator;
     AngularVelocityController::Parameters avc;
@@ -129,6 +136,9 @@ class WalkingEngine {
     /// walked, 0.3 m/s fell; with 0.30: 0.181 and 0.269 m/s).
     StepTimingController::Parameters timing = engineTiming();
     TargetEnergyCalibrator::Parameters calibration;
+    /// Sagittal gyro balance (sagittal_balance.hpp): part of the walk in every configuration, since the paper's
+    /// four configurations differ in the lateral controllers only; `sagittal.enabled = false` switches it off.
+    SagittalBalance::Parameters sagittal;
     int target_energy_source = 2;
     BalanceMode balance = BalanceMode::Open;
   };
@@ -186,6 +196,7 @@ class WalkingEngine {
   AngularVelocityController avc_;
   StepTimingController timing_;
   TargetEnergyCalibrator calibrator_;
+  SagittalBalance sagittal_;
   BalanceMode balance_;
 
   std::vector<double> ref_x_, ref_y_;  // the preview windows p_{k+1..k+N}, allocated once

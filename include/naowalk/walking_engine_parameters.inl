@@ -40,6 +40,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("zmp.forward_offset", p.zmp.forward_offset, "m", "ZMP reference shifted forward of the foot (paper: 0.005)");
   v("zmp.lead_time", p.zmp.lead_time, "s", "the ZMP reference runs ahead of the footstep plan (weight shift before lift-off)");
   v("swing.step_height", p.swing.step_height, "m", "apex height of the swing foot");
+  v("swing.travel_share", p.swing.travel_share, "-", "share of the swing in which the foot's horizontal motion completes");
   v("estimator.accel_time_constant", p.estimator.accel_time_constant, "s",
     "complementary filter: accelerometer correction time constant");
   v("estimator.bias_time_constant", p.estimator.bias_time_constant, "s", "gyro bias averaging while standing");
@@ -65,6 +66,15 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("calibration.skip_exchanges", p.calibration.skip_exchanges, "-", "start-up exchanges ignored when measuring E_t");
   v("calibration.exchanges", p.calibration.exchanges, "-", "exchanges measured for E_t");
   v("calibration.margin", p.calibration.margin, "m^2/s^2", "E_t is set this far below the lowest measured energy");
+  v("sagittal.ankle_gain", p.sagittal.ankle_gain, "rad/(rad/s)", "support AnklePitch per filtered pitch rate");
+  v("sagittal.ankle_angle_gain", p.sagittal.ankle_angle_gain, "rad/rad", "support AnklePitch per torso pitch error");
+  v("sagittal.hip_gain", p.sagittal.hip_gain, "rad/(rad/s)", "support HipPitch per filtered pitch rate");
+  v("sagittal.gyro_time_constant", p.sagittal.gyro_time_constant, "s", "low-pass of the pitch rate");
+  v("sagittal.max_offset", p.sagittal.max_offset, "rad", "limit of each sagittal offset");
+  v("sagittal.com_gain", p.sagittal.com_gain, "m/rad", "sagittal MPC feedback: CoM offset per torso pitch error");
+  v("sagittal.com_rate_time", p.sagittal.com_rate_time, "s", "phase lead of the sagittal MPC feedback");
+  v("sagittal.max_com_offset", p.sagittal.max_com_offset, "m", "limit of the sagittal MPC feedback offset");
+  v("sagittal.enabled", p.sagittal.enabled, "-", "pitch gyro feedback at the support ankle and hip on/off");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");
 }
