@@ -221,4 +221,30 @@ class FootstepPlanner {
   bool replan_pending_ = false;
 };
 
+/// The planner's speed box: the largest walk request per axis that setRequest accepts without clipping, from
+/// the per-step limits above (one step of step_duration T moves the robot by vx·T; sideways and turning need
+/// two steps, the opening and the closing one). A request inside the box on every axis is walked as asked,
+/// except that a turn may be reduced further by the no-crossing rule (setRequest reports it as clipped).
+/// | name      | unit  | value                                       |
+/// |-----------|-------|---------------------------------------------|
+/// | forward   | m/s   | max_step_forward / T                        |
+/// | backward  | m/s   | max_step_backward / T (a magnitude, ≥ 0)    |
+/// | sideways  | m/s   | (max_separation − foot_separation) / (2T)   |
+/// | turn      | rad/s | max_step_turn / (2T)                        |
+/// Defaults: 0.32, 0.16, 0.12 m/s and 1.0 rad/s. Parameters that FootstepPlanner would reject give what the
+/// formulas give (T ≤ 0: all zero), so callers can show the box of a configuration they have not validated.
+struct SpeedBox {
+  double forward = 0.0;
+  double backward = 0.0;
+  double sideways = 0.0;
+  double turn = 0.0;
+};
+inline SpeedBox speedBox(const FootstepPlanner::Parameters& p) noexcept {
+  const double T = p.step_duration;
+  if (!(T > 0.0)) return {};
+  const double side = p.max_separation - p.foot_separation;
+  return {p.max_step_forward / T, p.max_step_backward / T, (side > 0.0 ? side : 0.0) / (2.0 * T),
+          p.max_step_turn / (2.0 * T)};
+}
+
 }  // namespace naowalk

@@ -31,12 +31,11 @@ namespace naowalk::module {
 
 namespace {
 
-/// The fastest request the planner accepts without clipping (footstep_planner.hpp, setRequest limits):
-/// vx ≤ max_step_forward/T, |vy| ≤ (max_separation − foot_separation)/(2T), |vθ| ≤ max_step_turn/(2T).
+/// moveToward's ±1 per axis: the planner's speed box (footstep_planner.hpp), forward for x (a backward x is
+/// clipped by the planner to its backward limit), sideways for y, turn for θ.
 Eigen::Vector3d plannerMaxima(const FootstepPlanner::Parameters& p) {
-  const double t = p.step_duration > 0.0 ? p.step_duration : 1.0;
-  return {p.max_step_forward / t, std::max(0.0, p.max_separation - p.foot_separation) / (2.0 * t),
-          p.max_step_turn / (2.0 * t)};
+  const SpeedBox b = speedBox(p);
+  return {b.forward, b.sideways, b.turn};
 }
 
 }  // namespace

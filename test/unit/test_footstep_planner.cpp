@@ -363,6 +363,47 @@ TEST_CASE(request_clipping_is_reported) {
   (void)t;
 }
 
+// speedBox (the sim's speed sweep and random walks take their limits from it) is what setRequest clips to:
+// for the defaults and for a changed step box and step duration, a request far beyond the box on one axis is
+// clipped exactly to the box, one just inside is walked as asked, one just outside is clipped.
+TEST_CASE(speed_box_is_where_set_request_clips) {
+  FootstepPlanner::Parameters changed;
+  changed.step_duration = 0.3;
+  changed.max_step_forward = 0.06;
+  changed.max_step_backward = 0.03;
+  changed.max_separation = 0.15;
+  changed.foot_separation = 0.11;
+  changed.max_step_turn = 0.4;
+  for (const FootstepPlanner::Parameters& p : {FootstepPlanner::Parameters{}, changed}) {
+    const SpeedBox b = speedBox(p);
+    FootstepPlanner fp(p);
+    CHECK_NEAR(fp.setRequest(WalkRequest::velocity(10.0, 0.0, 0.0)).applied.vx, b.forward, 1e-12);
+    CHECK_NEAR(fp.setRequest(WalkRequest::velocity(-10.0, 0.0, 0.0)).applied.vx, -b.backward, 1e-12);
+    CHECK_NEAR(fp.setRequest(WalkRequest::velocity(0.0, 10.0, 0.0)).applied.vy, b.sideways, 1e-12);
+    CHECK_NEAR(fp.setRequest(WalkRequest::velocity(0.0, -10.0, 0.0)).applied.vy, -b.sideways, 1e-12);
+    CHECK_NEAR(fp.setRequest(WalkRequest::velocity(0.0, 0.0, 10.0)).applied.vtheta, b.turn, 1e-12);
+    CHECK_NEAR(fp.setRequest(WalkRequest::velocity(0.0, 0.0, -10.0)).applied.vtheta, -b.turn, 1e-12);
+    const double in = 0.999, out = 1.001;
+    CHECK(!fp.setRequest(WalkRequest::velocity(in * b.forward, 0.0, 0.0)).clipped);
+    CHECK(!fp.setRequest(WalkRequest::velocity(-in * b.backward, 0.0, 0.0)).clipped);
+    CHECK(!fp.setRequest(WalkRequest::velocity(0.0, in * b.sideways, 0.0)).clipped);
+    CHECK(!fp.setRequest(WalkRequest::velocity(0.0, 0.0, in * b.turn)).clipped);
+    CHECK(fp.setRequest(WalkRequest::velocity(out * b.forward, 0.0, 0.0)).clipped);
+    CHECK(fp.setRequest(WalkRequest::velocity(-out * b.backward, 0.0, 0.0)).clipped);
+    CHECK(fp.setRequest(WalkRequest::velocity(0.0, out * b.sideways, 0.0)).clipped);
+    CHECK(fp.setRequest(WalkRequest::velocity(0.0, 0.0, out * b.turn)).clipped);
+  }
+  // The defaults' box (footstep_planner.hpp): 0.08 m, 0.04 m, 0.06 m and 0.5 rad per 0.25 s step.
+  const SpeedBox d = speedBox(FootstepPlanner::Parameters{});
+  CHECK_NEAR(d.forward, 0.32, 1e-12);
+  CHECK_NEAR(d.backward, 0.16, 1e-12);
+  CHECK_NEAR(d.sideways, 0.12, 1e-12);
+  CHECK_NEAR(d.turn, 1.0, 1e-12);
+  FootstepPlanner::Parameters bad;
+  bad.step_duration = 0.0;
+  CHECK_EQ(speedBox(bad).forward, 0.0);
+}
+
 TEST_CASE(limit_step_widens_then_reduces_the_turn) {
   FootstepPlanner fp;
   bool clipped = false;
