@@ -3,6 +3,8 @@
 #include "naowalk/module/lola.hpp"
 #include "naowalk/sim/device_server.hpp"
 
+#include "torso_track.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -63,6 +65,10 @@ void validate(const LoopConfig& c) {
   require(std::isfinite(c.initial_roll) && std::fabs(c.initial_roll) <= 1.0,
           "initial_roll must be within ±1 rad, got " + std::to_string(c.initial_roll));
   require(std::isfinite(c.walk_start), "walk_start must be finite");
+  require(c.walk.mode == WalkRequest::Mode::WalkOnSpot ||
+              (c.walk.mode == WalkRequest::Mode::Velocity && std::isfinite(c.walk.vx) && std::isfinite(c.walk.vy) &&
+               std::isfinite(c.walk.vtheta)),
+          "walk must be walk on the spot or a finite velocity request");
   require(std::isfinite(c.stop_after_fall) && c.stop_after_fall >= 0.0 && c.stop_after_fall <= 10.0,
           "stop_after_fall must be in [0, 10] s, got " + std::to_string(c.stop_after_fall));
   require(static_cast<int>(c.pushes.size()) <= SimRobot::kMaxPushes,
@@ -94,6 +100,7 @@ struct ClosedLoop::RunState {
   Side support_side = Side::Left;
   bool fell = false;
   double fall_time = -1.0;
+  TorsoTrack torso;  // started at scenario time 0
 };
 
 struct ClosedLoop::ResumePoint {
@@ -132,6 +139,8 @@ std::string ClosedLoop::prefixKey(const LoopConfig& c, bool without_phase) const
   key += std::to_string(static_cast<int>(c.balance)) + (c.fixed_pose ? "F" : "f") + (c.hold_open_loop ? "H" : "h") +
          (c.record_trace ? "R" : "r");
   for (double v : {c.warmup, c.initial_roll, c.walk_start, c.stop_after_fall}) appendNumber(key, v);
+  key += std::to_string(static_cast<int>(c.walk.mode));
+  for (double v : {c.walk.vx, c.walk.vy, c.walk.vtheta}) appendNumber(key, v);
   for (const LoopPush& p : c.pushes) {
     key += p.after_exchange ? "X" : "x";
     appendNumber(key, p.time);
@@ -242,6 +251,7 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
     }
     st.t0 = robot.time();
     st.last_tte = engine.telemetry().time_to_exchange;
+    st.torso.start(robot.truth().torso);
   }
   const double t0 = st.t0;
 
@@ -264,7 +274,7 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
       else cycle_run = std::make_unique<RunState>(st);
     }
     const bool walk = config.walk_start >= 0.0 && now + 1e-9 >= config.walk_start;
-    if (!config.fixed_pose) engineCycle(walk ? WalkRequest::walkOnSpot() : WalkRequest::stand());
+    if (!config.fixed_pose) engineCycle(walk ? config.walk : WalkRequest::stand());
     const Telemetry& tm = engine.telemetry();
 
     // Support exchange: a new step began (time to exchange jumps up).
@@ -316,6 +326,7 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
 
     robot.stepControlPeriod();
     const GroundTruth g = robot.truth();
+    const Pose2 torso = st.torso.update(g.torso);  // every cycle: the yaw unwraps from one cycle to the next
     if (g.fallen && !st.fell) {
       st.fell = true;
       st.fall_time = now + T;
@@ -328,6 +339,7 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
       r.zmp = g.zmp;
       r.torso_roll = rollOf(g.torso.linear());
       r.torso_pitch = pitchOf(g.torso.linear());
+      r.torso = torso;
       r.roll_rate = g.torso_angular_velocity.x();
       r.gyro_x = robot.sensors().gyroscope[0];
       r.sole_roll = g.sole_roll;
@@ -375,13 +387,14 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
 
 void writeTraceCsv(std::ostream& out, const std::vector<LoopRow>& trace) {
   out << "time,com_x,com_y,com_z,com_vy,zmp_x,zmp_y,com_cmd_x,com_cmd_y,zmp_ref_x,zmp_ref_y,torso_roll,"
-         "torso_pitch,roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,exchange,"
+         "torso_pitch,torso_x,torso_y,torso_yaw,roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,exchange,"
          "time_to_exchange,dt_s,dt_s_min,delay,delay_reason,step_stretch,sole_angle,avc_offset,"
          "push_force_y,fallen,sole_z_l,sole_z_r,foot_cmd_z_l,foot_cmd_z_r,roll_err_l,roll_err_r\n";
   for (const LoopRow& r : trace) {
     out << r.time << ',' << r.com.x() << ',' << r.com.y() << ',' << r.com.z() << ',' << r.com_velocity.y()
         << ',' << r.zmp.x() << ',' << r.zmp.y() << ',' << r.com_cmd.x() << ',' << r.com_cmd.y() << ','
         << r.zmp_ref.x() << ',' << r.zmp_ref.y() << ',' << r.torso_roll << ',' << r.torso_pitch << ','
+        << r.torso.x << ',' << r.torso.y << ',' << r.torso.theta << ','
         << r.roll_rate << ',' << r.gyro_x << ',' << r.sole_roll[0] << ',' << r.sole_roll[1] << ','
         << r.foot_force[0] << ',' << r.foot_force[1] << ',' << r.support << ',' << (r.exchange ? 1 : 0)
         << ',' << std::min(r.time_to_exchange, 1e3) << ',' << std::min(r.dt_s, 1e3) << ','

@@ -17,8 +17,8 @@
 //      on the real sensor frames, in the run's configuration (hold_open_loop: in open loop, the
 //      configuration starts at the release), then the hand lets go. (An instantaneous tilt of an engine
 //      warmed up on the flat robot would be invisible to its gyro integration.)
-//   4. `seconds` of cycles. The walk request is Stand before `walk_start` (< 0: never) and WalkOnSpot from
-//      it on. A push is handed to the SimRobot when due (see LoopPush). A fall (GroundTruth::fallen)
+//   4. `seconds` of cycles. The walk request is Stand before `walk_start` (< 0: never) and `walk` from it on
+//      (WalkOnSpot by default; a velocity request walks: the speed sweep). A push is handed to the SimRobot when due (see LoopPush). A fall (GroundTruth::fallen)
 //      ends the run `stop_after_fall` s later.
 //   The fixed-pose reference (`fixed_pose = true`) runs no engine: the servos hold the standing pose.
 //
@@ -47,7 +47,8 @@
 // | seconds         | s    | 6.0     | scenario length, (0, 120]                                        |
 // | initial_roll    | rad  | 0       | ≠ 0: released tilted on a sole edge at time 0 (> 0: onto the right sole) |
 // | hold_open_loop  | bool | false   | tilted: the engine runs open loop while held, the configuration from the release |
-// | walk_start      | s    | 0       | walk on the spot from this scenario time; < 0: stand throughout  |
+// | walk_start      | s    | 0       | walk (`walk`) from this scenario time; < 0: stand throughout     |
+// | walk            |      | on spot | the request from walk_start on: WalkOnSpot, or Velocity (finite)  |
 // | stop_after_fall | s    | 0.5     | simulated after a fall before the run ends, [0, 10]              |
 // | record_trace    | bool | true    | keep one LoopRow per cycle                                       |
 // | pushes          |      | none    | LoopPush list (at most SimRobot::kMaxPushes)                     |
@@ -96,6 +97,7 @@ struct LoopConfig {
   double initial_roll = 0.0;
   bool hold_open_loop = false;
   double walk_start = 0.0;
+  WalkRequest walk = WalkRequest::walkOnSpot();
   double stop_after_fall = 0.5;
   bool record_trace = true;
   std::vector<LoopPush> pushes;
@@ -111,6 +113,9 @@ struct LoopRow {
   Eigen::Vector2d com_cmd = Eigen::Vector2d::Zero();   ///< commanded CoM (x, y) [m] (engine)
   Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();   ///< ZMP reference [m] (engine)
   double torso_roll = 0.0, torso_pitch = 0.0;          ///< rad, ground truth
+  /// Ground-truth torso pose in the odometry frame at scenario time 0 (the torso's ground projection then; yaw
+  /// unwrapped) [m, m, rad] (torso_track.hpp).
+  Pose2 torso;
   double roll_rate = 0.0;   ///< rad/s, ground-truth torso angular velocity about world x
   double gyro_x = 0.0;      ///< rad/s, raw gyroscope x sent to the engine (delayed, noisy)
   std::array<double, 2> sole_roll{};    ///< rad, ground truth (left, right)

@@ -52,14 +52,16 @@ std::string jsonString(const std::string& s) {
 
 void writeTraceCsv(const RunResult& r, std::ostream& o) {
   o << "time,com_x,com_y,com_z,com_vy,zmp_x,zmp_y,com_cmd_x,com_cmd_y,zmp_ref_x,zmp_ref_y,torso_roll,torso_pitch,"
-       "roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,time_to_exchange,dt_s_min,delay,"
-       "delay_reason,step_stretch,sole_angle,avc_offset,exchange,push_force,module_state,telemetry,fallen";
+       "torso_x,torso_y,torso_yaw,roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,time_to_exchange,"
+       "dt_s_min,delay,delay_reason,step_stretch,sole_angle,avc_offset,exchange,push_force,module_state,telemetry,"
+       "fallen";
   for (std::size_t j = 0; j < kJointCount; ++j) o << ",q_" << jointName(static_cast<Joint>(j));
   o << '\n';
   for (const TraceRow& w : r.trace) {
     const double vals[] = {w.time, w.com.x(), w.com.y(), w.com.z(), w.com_velocity.y(), w.zmp.x(), w.zmp.y(),
                            w.com_cmd.x(), w.com_cmd.y(), w.zmp_ref.x(), w.zmp_ref.y(), w.torso_roll, w.torso_pitch,
-                           w.roll_rate, w.gyro_x, w.sole_roll[0], w.sole_roll[1], w.foot_force[0], w.foot_force[1]};
+                           w.torso.x, w.torso.y, w.torso.theta, w.roll_rate, w.gyro_x, w.sole_roll[0], w.sole_roll[1],
+                           w.foot_force[0], w.foot_force[1]};
     bool first = true;
     for (double v : vals) {
       if (!first) o << ',';

@@ -8,6 +8,7 @@
 #include "naowalk/sim/sim_robot.hpp"
 
 #include "scenario_detail.hpp"
+#include "torso_track.hpp"
 
 #include <unistd.h>
 
@@ -413,6 +414,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   double fall_seen = -1.0;
   double next_progress = 0.1;
   bool in_delay = false;
+  TorsoTrack torso;  // started at the first frame (t = 0)
 
   for (int k = 0; k < cycles; ++k) {
     // Scenario time of this frame: k·T exactly (the robot's clock sums physics steps and drifts by ulps).
@@ -443,6 +445,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     row.zmp = g.zmp;
     row.torso_roll = std::atan2(R(2, 1), R(2, 2));
     row.torso_pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+    row.torso = torso.update(g.torso);
     row.roll_rate = (R.transpose() * g.torso_angular_velocity).x();
     row.gyro_x = robot.sensors().gyroscope[0];
     row.sole_roll = g.sole_roll;

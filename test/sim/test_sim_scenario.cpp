@@ -103,6 +103,38 @@ TEST_CASE(module_walks_on_the_spot_for_30_s_in_lock_step) {
   CHECK_NEAR(m.get<double>("mean_step_duration_s"), 0.25, 0.005);
 }
 
+// trace.csv's columns (README "The simulated Nao"): pinned here, with the ground-truth torso pose in the odometry
+// frame at t = 0 (issue 13). Walking forward at 0.05 m/s the torso starts at 0 and moves as far as the CoM does
+// (the trace's world frame starts aligned with the robot, so both are along x).
+TEST_CASE(trace_csv_columns_and_the_ground_truth_torso_pose) {
+  Scenario s = builtinScenario("walk");
+  s.seconds = 4.0;
+  const RunResult r = runScenario(s, options());
+  std::ostringstream csv;
+  writeTraceCsv(r, csv);
+  const std::string text = csv.str();
+  const std::string header = text.substr(0, text.find('\n'));
+  CHECK(header.rfind("time,com_x,com_y,com_z,com_vy,zmp_x,zmp_y,com_cmd_x,com_cmd_y,zmp_ref_x,zmp_ref_y,torso_roll,"
+                     "torso_pitch,torso_x,torso_y,torso_yaw,roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,"
+                     "support,time_to_exchange,dt_s_min,delay,delay_reason,step_stretch,sole_angle,avc_offset,exchange,"
+                     "push_force,module_state,telemetry,fallen,q_HeadYaw,",
+                     0) == 0);
+  CHECK(!r.fell);
+  if (r.trace.empty()) return;
+  const TraceRow& a = r.trace.front();
+  const TraceRow& b = r.trace.back();
+  CHECK_EQ(a.torso.x, 0.0);
+  CHECK_EQ(a.torso.y, 0.0);
+  CHECK_EQ(a.torso.theta, 0.0);
+  const double walked = b.torso.x;
+  std::printf("walk 0.05 m/s, 4 s: torso (%.4f, %.4f, %.4f), CoM moved %.4f m\n", b.torso.x, b.torso.y,
+              b.torso.theta, b.com.x() - a.com.x());
+  // Requested 0.05 m/s for ~3.5 s after the start delay; on today's walk the robot covers 0.03 m (issue 13).
+  CHECK_GT(walked, 0.01);
+  CHECK_NEAR(walked, b.com.x() - a.com.x(), 0.005);  // the world frame starts aligned with the robot
+  CHECK_LT(std::fabs(b.torso.theta), 0.2);
+}
+
 TEST_CASE(lock_step_reruns_are_bit_identical) {
   const Scenario s = pushedWalk(1.0, BalanceMode::Both);
   const RunResult a = runScenario(s, options());

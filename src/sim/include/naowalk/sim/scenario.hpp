@@ -198,6 +198,9 @@ struct TraceRow {
   Eigen::Vector2d com_cmd = Eigen::Vector2d::Zero();  ///< commanded CoM (engine telemetry) [m]
   Eigen::Vector2d zmp_ref = Eigen::Vector2d::Zero();  ///< engine's ZMP reference [m]
   double torso_roll = 0.0, torso_pitch = 0.0;         ///< rad, ground truth
+  /// Ground-truth torso pose in the odometry frame at t = 0: the torso's ground projection at the start (x
+  /// forward, y left) [m], and its yaw since then, unwrapped (a full turn reads 2π) [rad].
+  Pose2 torso;
   double roll_rate = 0.0;                             ///< rad/s, ground-truth angular velocity about torso x
   double gyro_x = 0.0;                                ///< rad/s, the raw sensor value sent
   std::array<double, 2> sole_roll{};                  ///< rad, ground truth, left/right
@@ -271,7 +274,11 @@ struct RunResult {
 /// std::invalid_argument for bad parameters.
 RunResult runScenario(const Scenario& s, const RunOptions& options);
 
-/// trace.csv: one header line, one line per TraceRow (columns named in the header).
+/// trace.csv: one header line, one line per TraceRow (columns named in the header): time, com_x/y/z, com_vy,
+/// zmp_x/y, com_cmd_x/y, zmp_ref_x/y, torso_roll, torso_pitch, torso_x, torso_y, torso_yaw (TraceRow::torso: the
+/// ground-truth torso pose in the odometry frame at t = 0, m and rad, yaw unwrapped), roll_rate, gyro_x,
+/// sole_roll_l/r, force_l/r, support, time_to_exchange, dt_s_min, delay, delay_reason, step_stretch, sole_angle,
+/// avc_offset, exchange, push_force, module_state, telemetry, fallen, then q_<joint> for the 25 joints (LoLA order).
 void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
 /// realtime_factor, missed_answers; plus the scenario metrics, see writeMetricsJson in scenario_outputs.cpp).

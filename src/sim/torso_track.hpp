@@ -1,0 +1,58 @@
+// naowalk::sim::TorsoTrack — the simulated robot's ground-truth torso pose in the odometry frame at the start
+// of a run (internal to src/sim): the trace columns torso_x, torso_y, torso_yaw of both the scenario runner
+// and the closed loop, and what walked speeds and odometry errors are measured against.
+//
+// The frame: the ground projection of the torso at the start (origin under the torso origin, x along the
+// torso's heading, y to its left, z up), which is what the engine's odometry is at its start (its `torso` pose,
+// Telemetry::torso) up to the engine's own few millimetres of offset. The yaw is unwrapped (continued across
+// ±π), so a full turn reads 2π and a yaw rate is a difference of two samples.
+#pragma once
+
+#include "naowalk/types.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+namespace naowalk::sim {
+
+class TorsoTrack {
+ public:
+  static constexpr double kTwoPi = 6.283185307179586;
+
+  /// Heading of a torso pose: the yaw of its x axis projected on the ground (independent of the torso pitch).
+  static double heading(const Eigen::Isometry3d& torso) noexcept {
+    return std::atan2(torso.linear()(1, 0), torso.linear()(0, 0));
+  }
+
+  /// The start pose (world frame): the origin of every later pose().
+  void start(const Eigen::Isometry3d& torso) noexcept {
+    origin_ = torso.translation().head<2>();
+    yaw0_ = heading(torso);
+    last_heading_ = yaw0_;
+    yaw_ = 0.0;
+    started_ = true;
+  }
+  bool started() const noexcept { return started_; }
+
+  /// The pose of `torso` (world frame) in the start frame, yaw unwrapped from the previous update. Updates must
+  /// come at least every half turn of the torso (every control cycle does).
+  Pose2 update(const Eigen::Isometry3d& torso) noexcept {
+    if (!started_) start(torso);
+    const double h = heading(torso);
+    yaw_ += std::remainder(h - last_heading_, kTwoPi);
+    last_heading_ = h;
+    const Eigen::Vector2d d = torso.translation().head<2>() - origin_;
+    const double c = std::cos(yaw0_), s = std::sin(yaw0_);
+    return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), yaw_};
+  }
+
+ private:
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double yaw0_ = 0.0;
+  double last_heading_ = 0.0;
+  double yaw_ = 0.0;
+  bool started_ = false;
+};
+
+}  // namespace naowalk::sim
