@@ -132,6 +132,25 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "  \"module_cycles\": " << r.module_cycles << ",\n";
   o << "  \"module_watchdog_holds\": " << r.module_watchdog << ",\n";
   o << "  \"module_final_state\": " << jsonString(r.final_state) << ",\n";
+  o << "  \"requests\": " << r.requests << ",\n";
+  o << "  \"falls\": " << (r.fell ? 1 : 0) << ",\n";
+  // Odometry against ground truth (issue 13): the module's pose since t = 0 minus the simulated torso's.
+  o << "  \"torso_end\": {\"x\": " << jsonNumber(r.torso_end.x) << ", \"y\": " << jsonNumber(r.torso_end.y)
+    << ", \"yaw\": " << jsonNumber(r.torso_end.theta) << "},\n";
+  auto pose = [](const Pose2& p) {
+    return "{\"x\": " + jsonNumber(p.x) + ", \"y\": " + jsonNumber(p.y) + ", \"theta\": " + jsonNumber(p.theta) + "}";
+  };
+  o << "  \"odometry_start\": " << (r.has_odometry ? pose(r.odometry_start) : "null") << ",\n";
+  o << "  \"odometry_end\": " << (r.has_odometry ? pose(r.odometry_end) : "null") << ",\n";
+  if (r.has_odometry) {
+    const Pose2 moved = r.odometry_start.relative(r.odometry_end);
+    const double ex = moved.x - r.torso_end.x, ey = moved.y - r.torso_end.y;
+    o << "  \"odometry_error_end\": {\"x\": " << jsonNumber(ex) << ", \"y\": " << jsonNumber(ey)
+      << ", \"theta\": " << jsonNumber(wrapAngle(moved.theta - r.torso_end.theta))
+      << ", \"distance\": " << jsonNumber(std::hypot(ex, ey)) << "},\n";
+  } else {
+    o << "  \"odometry_error_end\": null,\n";
+  }
   // Fault injection and robustness (issue 7): what the device injected, what the module counted.
   o << "  \"faults\": {";
   for (std::size_t i = 0; i < kFaultKindCount; ++i)

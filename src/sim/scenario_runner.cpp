@@ -8,6 +8,7 @@
 #include "naowalk/sim/sim_robot.hpp"
 
 #include "scenario_detail.hpp"
+#include "telemetry_tap.hpp"
 #include "torso_track.hpp"
 
 #include <unistd.h>
@@ -32,65 +33,7 @@ using detail::directionName;
 using module::LocomotionModule;
 using module::ModuleState;
 
-// ============================================================================ the telemetry tap
-
 namespace {
-
-/// The engine's telemetry of the last step, published by the module's cycle thread (seqlock: the writer
-/// never waits; the reader retries). In lock-step the cycle thread is idle while the runner reads.
-struct TelemetryTap {
-  std::atomic<std::uint64_t> seq{0};  // odd while writing
-  std::atomic<std::uint64_t> steps{0};
-  Telemetry tel;
-
-  void publish(const Telemetry& t) noexcept {
-    const std::uint64_t s = seq.load(std::memory_order_relaxed);
-    seq.store(s + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    tel = t;
-    steps.store(steps.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    seq.store(s + 2, std::memory_order_release);
-  }
-  /// Copy the latest telemetry; returns the step count it belongs to (0: none yet / torn after retries).
-  std::uint64_t read(Telemetry& out) const noexcept {
-    for (int attempt = 0; attempt < 100; ++attempt) {
-      const std::uint64_t s1 = seq.load(std::memory_order_acquire);
-      if (s1 & 1u) {
-        std::this_thread::yield();
-        continue;
-      }
-      out = tel;
-      const std::uint64_t n = steps.load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
-      if (seq.load(std::memory_order_relaxed) == s1) return n;
-    }
-    return 0;
-  }
-};
-
-/// The real engine behind the module's seam, publishing its telemetry after every step.
-class TappedEngine final : public module::ModuleEngine {
- public:
-  TappedEngine(std::unique_ptr<module::ModuleEngine> inner, std::shared_ptr<TelemetryTap> tap)
-      : inner_(std::move(inner)), tap_(std::move(tap)) {}
-  MotorCommand step(const SensorFrame& s, const WalkRequest& r) noexcept override {
-    const MotorCommand c = inner_->step(s, r);
-    if (const Telemetry* t = inner_->telemetry()) tap_->publish(*t);
-    return c;
-  }
-  void reset() noexcept override { inner_->reset(); }
-  bool isWalking() const noexcept override { return inner_->isWalking(); }
-  Pose2 odometry() const noexcept override { return inner_->odometry(); }
-  void setBalanceMode(BalanceMode m) noexcept override { inner_->setBalanceMode(m); }
-  BalanceMode balanceMode() const noexcept override { return inner_->balanceMode(); }
-  double cycleTime() const noexcept override { return inner_->cycleTime(); }
-  Eigen::Vector3d maxVelocity() const noexcept override { return inner_->maxVelocity(); }
-  const Telemetry* telemetry() const noexcept override { return inner_->telemetry(); }
-
- private:
-  std::unique_ptr<module::ModuleEngine> inner_;
-  std::shared_ptr<TelemetryTap> tap_;
-};
 
 template <class T>
 void assignValue(T& ref, double v) {
@@ -185,6 +128,18 @@ struct Driver {
       throw std::runtime_error(std::string("naowalk-sim: control command '") + buf + "' failed: " + reply);
   }
 };
+
+bool isWalkRequest(ScenarioEvent::Action a) {
+  using A = ScenarioEvent::Action;
+  return a == A::WalkOnSpot || a == A::Move || a == A::MoveToward || a == A::Stop;
+}
+
+/// getRobotPosition through an external module's control socket ("X Y THETA").
+bool readRemoteOdometry(module::ControlClient& c, Pose2& out) {
+  std::string reply;
+  return c.request("getRobotPosition", reply, 5.0) &&
+         std::sscanf(reply.c_str(), "%lf %lf %lf", &out.x, &out.y, &out.theta) == 3;
+}
 
 struct PendingPush {
   PushSpec spec;
@@ -293,6 +248,14 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     }
     return st;
   };
+  // The module's odometry: what getRobotPosition answers after the cycle answered last.
+  auto readOdometry = [&](Pose2& out) {
+    if (mod) {
+      out = syncStatus().odometry;
+      return true;
+    }
+    return driver.control && readRemoteOdometry(*driver.control, out);
+  };
   // One line per change of the device's client, so a lost module is not only a silent stretch of missed answers.
   std::uint64_t seen_disconnects = 0, seen_reconnects = 0;
   auto reportClient = [&](double t) {
@@ -390,6 +353,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     });
   }
   res.rss_start_kb = residentKb();
+  res.has_odometry = readOdometry(res.odometry_start);
   // The real-time factor is the closed loop's (physics + module + socket) over the scenario's cycles; module
   // start, connection and warm-up are reported separately.
   res.setup_seconds = module::steadySeconds() - wall0;
@@ -420,7 +384,11 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     // Scenario time of this frame: k·T exactly (the robot's clock sums physics steps and drifts by ulps).
     const double t = static_cast<double>(k) * T;
     // 1. Script: events due now are applied by the module in this cycle.
-    while (next_event < events.size() && events[next_event].time <= t + 1e-9) driver.post(events[next_event++]);
+    while (next_event < events.size() && events[next_event].time <= t + 1e-9) {
+      const ScenarioEvent& e = events[next_event++];
+      driver.post(e);
+      if (isWalkRequest(e.action)) ++res.requests;
+    }
 
     // 2. The packet of this frame and its answer.
     CycleOutcome out;
@@ -446,6 +414,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     row.torso_roll = std::atan2(R(2, 1), R(2, 2));
     row.torso_pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
     row.torso = torso.update(g.torso);
+    res.torso_end = row.torso;
     row.roll_rate = (R.transpose() * g.torso_angular_velocity).x();
     row.gyro_x = robot.sensors().gyroscope[0];
     row.sole_roll = g.sole_roll;
@@ -579,6 +548,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     res.cycles = opt.keep_trace ? res.trace.size() : static_cast<std::uint64_t>(std::lround(res.sim_seconds / T));
   }
   res.rss_end_kb = residentKb();
+  res.has_odometry = readOdometry(res.odometry_end) && res.has_odometry;
   if (traffic.joinable()) {
     traffic_stop = true;
     traffic.join();

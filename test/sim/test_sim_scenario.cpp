@@ -55,6 +55,13 @@ boost::property_tree::ptree metricsOf(const RunResult& r) {
   return t;
 }
 
+/// A number as metrics.json writes it (%.9g).
+std::string jsonText(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+
 Scenario pushedWalk(double impulse, BalanceMode mode) {
   Scenario s = builtinScenario("walk-on-spot");
   s.balance = mode;
@@ -133,6 +140,22 @@ TEST_CASE(trace_csv_columns_and_the_ground_truth_torso_pose) {
   CHECK_GT(walked, 0.01);
   CHECK_NEAR(walked, b.com.x() - a.com.x(), 0.005);  // the world frame starts aligned with the robot
   CHECK_LT(std::fabs(b.torso.theta), 0.2);
+
+  // metrics.json: the ground truth at the end next to the module's odometry, and what they differ by.
+  const auto m = metricsOf(r);
+  CHECK_EQ(m.get<double>("torso_end.x"), std::stod(jsonText(b.torso.x)));
+  CHECK_EQ(m.get<int>("requests"), 1);  // the walk's one move request
+  CHECK_EQ(m.get<int>("falls"), 0);
+  const Pose2 moved = r.odometry_start.relative(r.odometry_end);
+  CHECK(r.has_odometry);
+  CHECK_LT(std::fabs(r.odometry_start.x) + std::fabs(r.odometry_start.y), 0.02);  // the engine starts at its origin
+  CHECK_GT(moved.x, 0.05);  // the engine believes it walked what it was asked to (0.05 m/s for ~3.5 s)
+  CHECK_NEAR(m.get<double>("odometry_error_end.x"), moved.x - b.torso.x, 1e-6);
+  CHECK_NEAR(m.get<double>("odometry_error_end.distance"), std::hypot(moved.x - b.torso.x, moved.y - b.torso.y), 1e-6);
+  CHECK_NEAR(m.get<double>("odometry_end.theta"), r.odometry_end.theta, 1e-6);
+  std::printf("odometry %.4f %.4f %.4f -> %.4f %.4f %.4f; error at the end %.4f m\n", r.odometry_start.x,
+              r.odometry_start.y, r.odometry_start.theta, r.odometry_end.x, r.odometry_end.y, r.odometry_end.theta,
+              m.get<double>("odometry_error_end.distance"));
 }
 
 TEST_CASE(lock_step_reruns_are_bit_identical) {

@@ -264,6 +264,13 @@ struct RunResult {
   std::uint64_t control_failures = 0;   ///< control requests without a reply
   long rss_start_kb = 0, rss_end_kb = 0;  ///< VmRSS after the warm-up and at the end of the run
   std::string final_state;          ///< module state at the end ("" for no module)
+  std::uint64_t requests = 0;       ///< walk requests posted to the module: walk-on-spot, move, move-toward, stop
+  Pose2 torso_end;                  ///< ground-truth torso pose of the last cycle (TraceRow::torso), also untraced
+  /// The module's odometry (getRobotPosition: the engine's torso pose in its odometry frame, θ wrapped to
+  /// (−π, π]) after the warm-up (t = 0) and after the last cycle [m, m, rad]; has_odometry: they were read (an
+  /// in-process module, or an external one with a control socket).
+  bool has_odometry = false;
+  Pose2 odometry_start, odometry_end;
   bool lock_step = true;
   double physics_dt = 0.0, period = 0.0;
   std::uint64_t seed = 0;
@@ -282,6 +289,11 @@ RunResult runScenario(const Scenario& s, const RunOptions& options);
 void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
 /// realtime_factor, missed_answers; plus the scenario metrics, see writeMetricsJson in scenario_outputs.cpp).
+/// Odometry against ground truth (issue 13): "torso_end" {x, y, yaw} (RunResult::torso_end), "odometry_start" and
+/// "odometry_end" {x, y, theta} as the module reported them, and "odometry_error_end" {x, y, theta, distance}: the
+/// odometry's displacement since t = 0 (odometry_end in the frame of odometry_start) minus torso_end, θ wrapped
+/// (the three are null without odometry); "requests" (RunResult::requests) and "falls" (ground truth: 0 or 1,
+/// the run ends stop_after_fall after a fall).
 void writeMetricsJson(const RunResult& r, std::ostream& out);
 /// One summary line (no newline).
 std::string summaryLine(const RunResult& r);
