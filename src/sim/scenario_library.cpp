@@ -39,6 +39,22 @@ const char* directionName(PushSpec::Direction d) {
 
 namespace {
 
+/// Reproducible draws (std::mt19937_64 is specified exactly; the uniform numbers are made by hand so the sequence
+/// does not depend on the standard library's distribution implementations).
+class Draw {
+ public:
+  explicit Draw(std::uint64_t seed) : rng_(seed) {}
+  double uniform(double lo, double hi) {
+    return lo + (hi - lo) * (static_cast<double>(rng_() >> 11) * (1.0 / 9007199254740992.0));
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+/// The default engine's speed box, for the built-in list (naowalk-sim draws the run's own from its engine).
+SpeedBox defaultSpeedBox() { return speedBox(WalkingEngine::Parameters{}.planner); }
+
 ScenarioEvent event(double t, ScenarioEvent::Action a, double vx = 0.0, double vy = 0.0, double vt = 0.0) {
   ScenarioEvent e;
   e.time = t;
@@ -52,7 +68,7 @@ ScenarioEvent event(double t, ScenarioEvent::Action a, double vx = 0.0, double v
 }  // namespace
 
 std::vector<std::string> builtinScenarioNames() {
-  return {"stand", "walk-on-spot", "walk", "push-stand", "tilt-release", "push-walk-on-spot", "soak"};
+  return {"stand", "walk-on-spot", "walk", "push-stand", "tilt-release", "push-walk-on-spot", "soak", "random-walk"};
 }
 
 Scenario builtinScenario(const std::string& name) {
@@ -91,7 +107,9 @@ Scenario builtinScenario(const std::string& name) {
     p.time = 2.5;
     s.pushes.push_back(p);
   } else if (name == "soak") {
-    s = soakScenario(3600.0, 1);
+    s = soakScenario(3600.0, 1, defaultSpeedBox());
+  } else if (name == "random-walk") {
+    s = randomWalkScenario(600.0, 1, defaultSpeedBox());
   } else {
     std::string known;
     for (const std::string& n : builtinScenarioNames()) known += (known.empty() ? "" : ", ") + n;
@@ -101,23 +119,21 @@ Scenario builtinScenario(const std::string& name) {
   return s;
 }
 
-Scenario soakScenario(double seconds, std::uint64_t seed) {
-  // Reproducible random segments (std::mt19937_64 is specified exactly; the distributions are drawn by hand so
-  // the sequence does not depend on the standard library's distribution implementations).
-  std::mt19937_64 rng(seed);
-  auto uniform = [&rng](double lo, double hi) {
-    return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0));
-  };
+Scenario soakScenario(double seconds, std::uint64_t seed, const SpeedBox& box) {
+  Draw draw(seed);
+  auto uniform = [&draw](double lo, double hi) { return draw.uniform(lo, hi); };
   Scenario s;
   s.name = "soak";
-  s.description = "soak: random walking on the spot, velocity requests, pauses and sub-envelope pushes";
+  s.description = "soak: random walking on the spot, velocity requests in the whole speed box, pauses and "
+                  "sub-envelope pushes";
   s.seconds = seconds;
   using A = ScenarioEvent::Action;
   for (double t = 0.0; t < seconds;) {
     const double u = uniform(0.0, 1.0);
     if (u < 0.4) s.events.push_back(event(t, A::WalkOnSpot));
     else if (u < 0.85)
-      s.events.push_back(event(t, A::Move, uniform(-0.02, 0.05), uniform(-0.02, 0.02), uniform(-0.2, 0.2)));
+      s.events.push_back(event(t, A::Move, uniform(-box.backward, box.forward), uniform(-box.sideways, box.sideways),
+                               uniform(-box.turn, box.turn)));
     else s.events.push_back(event(t, A::Stop));
     t += uniform(5.0, 20.0);
   }
@@ -130,6 +146,32 @@ Scenario soakScenario(double seconds, std::uint64_t seed) {
     p.direction = uniform(0.0, 1.0) < 0.5 ? PushSpec::Direction::Left : PushSpec::Direction::Forward;
     p.height = 0.043;  // the torso CoM height, as the envelope was measured
     s.pushes.push_back(p);
+  }
+  s.stop_after_fall = 1.0;
+  return s;
+}
+
+Scenario randomWalkScenario(double seconds, std::uint64_t seed, const SpeedBox& box) {
+  Draw draw(seed);
+  Scenario s;
+  s.name = "random-walk";
+  s.description = "seeded random velocity requests (move, move-toward) in the whole speed box every 0.5-3 s, ~10 % stops";
+  s.seconds = seconds;
+  using A = ScenarioEvent::Action;
+  // moveToward's x = −1 is the forward maximum backwards (the module's scale), which the planner clips: drawing
+  // x from −backward/forward keeps the normalised requests inside the box too.
+  const double back = box.forward > 0.0 ? box.backward / box.forward : 0.0;
+  for (double t = 0.0; t < seconds; t += draw.uniform(0.5, 3.0)) {
+    const double u = draw.uniform(0.0, 1.0);
+    const bool toward = draw.uniform(0.0, 1.0) < 0.5;
+    const A a = toward ? A::MoveToward : A::Move;
+    if (u < 0.05) s.events.push_back(event(t, A::Stop));
+    else if (u < 0.10) s.events.push_back(event(t, a));  // a zero request: stops as well (NAOqi convention)
+    else if (toward)
+      s.events.push_back(event(t, a, draw.uniform(-back, 1.0), draw.uniform(-1.0, 1.0), draw.uniform(-1.0, 1.0)));
+    else
+      s.events.push_back(event(t, a, draw.uniform(-box.backward, box.forward), draw.uniform(-box.sideways, box.sideways),
+                               draw.uniform(-box.turn, box.turn)));
   }
   s.stop_after_fall = 1.0;
   return s;

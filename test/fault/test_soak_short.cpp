@@ -1,12 +1,20 @@
 // The soak in small (issue 7; the hour-long one is tools/soak.sh): 2 minutes of simulated time, lock-step, random
-// walking on the spot, velocity requests and pauses, sub-envelope lateral and sagittal pushes, random control-
-// endpoint traffic. Zero falls, zero missed answers, no NaN / out-of-limit command, the log complete.
+// walking on the spot, velocity requests in the engine's whole speed box (issue 13) and pauses, sub-envelope
+// lateral and sagittal pushes, random control-endpoint traffic. Zero falls, zero missed answers, no NaN /
+// out-of-limit command, the log complete.
 #include "fault_support.hpp"
 
 using namespace faulttest;
 
+namespace {
+
+/// The default engine's speed box, as naowalk-sim passes it.
+SpeedBox box() { return speedBox(WalkingEngine::Parameters{}.planner); }
+
+}  // namespace
+
 TEST_CASE(two_minutes_of_random_walking_pushes_and_control_traffic) {
-  const Scenario s = soakScenario(120.0, 2);
+  const Scenario s = soakScenario(120.0, 2, box());
   CHECK_GE(s.pushes.size(), 10u);
   CHECK_GE(s.events.size(), 6u);
   RunOptions o = options();
@@ -26,7 +34,8 @@ TEST_CASE(two_minutes_of_random_walking_pushes_and_control_traffic) {
 }
 
 TEST_CASE(the_soak_scenario_is_reproducible_and_below_the_envelope) {
-  const Scenario a = soakScenario(600.0, 5), b = soakScenario(600.0, 5), c = soakScenario(600.0, 6);
+  const Scenario a = soakScenario(600.0, 5, box()), b = soakScenario(600.0, 5, box()),
+                 c = soakScenario(600.0, 6, box());
   CHECK_EQ(a.pushes.size(), b.pushes.size());
   CHECK(a.pushes.size() != c.pushes.size() || a.pushes.front().impulse != c.pushes.front().impulse);
   int lateral = 0, sagittal = 0;
@@ -39,6 +48,29 @@ TEST_CASE(the_soak_scenario_is_reproducible_and_below_the_envelope) {
   }
   CHECK_GT(lateral, 5);
   CHECK_GT(sagittal, 5);
+  // The velocity requests stay in the speed box and fill it: each axis reaches beyond 3/4 of its limit both ways,
+  // and combinations (forward and turning at once) occur.
+  const SpeedBox sb = box();
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  int moves = 0, forward_turning = 0;
+  for (const ScenarioEvent& e : a.events) {
+    if (e.action != ScenarioEvent::Action::Move) continue;
+    ++moves;
+    CHECK(e.vx >= -sb.backward && e.vx <= sb.forward);
+    CHECK_LE(std::fabs(e.vy), sb.sideways);
+    CHECK_LE(std::fabs(e.vtheta), sb.turn);
+    const double v[3] = {e.vx, e.vy, e.vtheta};
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
+    if (e.vx > 0.5 * sb.forward && std::fabs(e.vtheta) > 0.5 * sb.turn) ++forward_turning;
+  }
+  CHECK_GT(moves, 10);
+  CHECK_GT(hi[0], 0.75 * sb.forward);
+  CHECK_LT(lo[0], -0.75 * sb.backward);
+  CHECK_GT(hi[1], 0.75 * sb.sideways);
+  CHECK_LT(lo[1], -0.75 * sb.sideways);
+  CHECK_GT(hi[2], 0.75 * sb.turn);
+  CHECK_LT(lo[2], -0.75 * sb.turn);
+  CHECK_GT(forward_turning, 0);
 }
 
 NAOWALK_TEST_MAIN()

@@ -23,6 +23,8 @@
 //               bytes as the unsharded run
 //   naowalk-sim --scenario soak [--seconds 3600] [--seed N]   the soak (tools/soak.sh): no trace, a cycle log,
 //               random control traffic; prints a SOAK summary and exits 3 if any soak criterion fails
+//   naowalk-sim --scenario random-walk [--seconds 600] [--seed N]   seeded random walk requests in the engine's
+//               speed box (scenario.hpp); metrics.json: falls, missed answers, requests, odometry vs ground truth
 //
 // Fault kinds (device_server.hpp): imu-nan, imu-inf, joint-nan, joint-inf, imu-stuck, fsr-dropout,
 // fsr-saturation, skip, late, duplicate, truncated, close, restart. TIME is scenario time [s], CYCLES the
@@ -324,9 +326,12 @@ int main(int argc, char** argv) {
       if (!parseBalanceMode(b.c_str(), sc.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both");
     }
     const bool soak = name == "soak";
-    if (soak) {  // the random segments are drawn for the requested length and seed
+    if (soak || name == "random-walk") {
+      // The random requests are drawn for the requested length and seed, in the speed box of this run's engine.
       const BalanceMode b = sc.balance;
-      sc = soakScenario(vm.count("seconds") ? vm["seconds"].as<double>() : 3600.0, opt.sim.seed);
+      const double seconds = vm.count("seconds") ? vm["seconds"].as<double>() : sc.seconds;
+      const SpeedBox box = speedBox(opt.engine.planner);
+      sc = soak ? soakScenario(seconds, opt.sim.seed, box) : randomWalkScenario(seconds, opt.sim.seed, box);
       sc.balance = b;
     }
     if (vm.count("seconds")) sc.seconds = vm["seconds"].as<double>();
