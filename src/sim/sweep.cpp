@@ -446,6 +446,15 @@ void writeTextFile(const fs::path& p, const std::string& text) {
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
 
+bool runGnuplot(const fs::path& dir, const std::string& name, const std::string& script) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return false;
+  const fs::path gp = dir / (name + ".gp");
+  writeTextFile(gp, "set terminal pngcairo size 900,520 font ',10'\nset output '" + (dir / (name + ".png")).string() +
+                        "'\nset datafile separator ','\nset key autotitle columnhead\nset grid\n" + script);
+  const std::string cmd = "gnuplot '" + gp.string() + "' 1>&2";
+  return std::system(cmd.c_str()) == 0;
+}
+
 Fields describeEngine(const WalkingEngine::Parameters& p) {
   WalkingEngine::Parameters copy = p;
   Fields f;

@@ -146,6 +146,11 @@ void mergeShards(const std::vector<std::filesystem::path>& dirs, const std::file
 
 /// Write `text` to `p`; throws std::runtime_error naming the file when that fails.
 void writeTextFile(const std::filesystem::path& p, const std::string& text);
+/// A sweep's figure: gnuplot on the inline `script` (written to dir/name.gp, so there is no file to find at run
+/// time), after a preamble that sets a 900×520 pngcairo terminal writing dir/name.png, comma-separated data, column
+/// heads as titles and a grid (a script may set its own terminal and output after it). False if gnuplot is missing
+/// or fails.
+bool runGnuplot(const std::filesystem::path& dir, const std::string& name, const std::string& script);
 
 /// The engine parameters by their dotted names ("engine.<name>", exactNumber) for Sweep::parameters.
 Fields describeEngine(const WalkingEngine::Parameters& p);
