@@ -49,7 +49,9 @@ if(TARGET naowalk::module)
     ${CMAKE_CURRENT_SOURCE_DIR}/experiments.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/experiment_sweeps.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/model_sensitivity.cpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/model_sensitivity.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/speed_sweep.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/speed_report.cpp)
   target_link_libraries(naowalk_sim PUBLIC naowalk::module)
   target_compile_definitions(naowalk_sim PUBLIC NAOWALK_SIM_HAS_SERVER=1)
 endif()

@@ -17,16 +17,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// gnuplot on an inline script (no files to find at run time); false if gnuplot is missing or fails.
-bool gnuplot(const fs::path& dir, const std::string& name, const std::string& script) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) return false;
-  const fs::path gp = dir / (name + ".gp");
-  writeTextFile(gp, "set terminal pngcairo size 900,520 font ',10'\nset output '" + (dir / (name + ".png")).string() +
-                        "'\nset datafile separator ','\nset key autotitle columnhead\nset grid\n" + script);
-  const std::string cmd = "gnuplot '" + gp.string() + "' 1>&2";
-  return std::system(cmd.c_str()) == 0;
-}
-
 std::string tracePath(const fs::path& dir, const std::string& configuration) {
   return (dir / ("trace_" + configuration + ".csv")).string();
 }
@@ -130,7 +120,7 @@ void tiltReleaseReport(const std::vector<SweepResult>& results, const Fields&, c
   for (std::size_t i = 0; i < configs.size(); ++i)
     plot += std::string(i ? ", " : "") + "'" + tracePath(out, configs[i]) +
             "' using 'time':'roll_rate' with lines lw 2 title '" + configs[i] + "'";
-  gnuplot(out, "roll_rate", plot + "\n");
+  runGnuplot(out, "roll_rate", plot + "\n");
 }
 
 void pushWalkReport(const std::vector<SweepResult>& results, const Fields&, const fs::path& out, bool figures) {
@@ -143,10 +133,10 @@ void pushWalkReport(const std::vector<SweepResult>& results, const Fields&, cons
     plot += "set title '" + c + "'\nplot '" + tracePath(out, c) +
             "' using 'time':'com_y' with lines lw 2 title 'measured', '' using 'time':'com_cmd_y' with lines title 'commanded'\n";
   plot += "unset multiplot\n";
-  gnuplot(out, "com_lateral", "set terminal pngcairo size 900," + std::to_string(220 * configs.size() + 80) +
+  runGnuplot(out, "com_lateral", "set terminal pngcairo size 900," + std::to_string(220 * configs.size() + 80) +
                                   " font ',9'\nset output '" + (out / "com_lateral.png").string() + "'\n" + plot);
   const std::string& tm = configs.back();
-  gnuplot(out, "step_timing",
+  runGnuplot(out, "step_timing",
           "set title 'Step timing signals, " + tm + " (paper Fig. 7)'\nset xlabel 'time [s]'\n"
           "set ylabel 'time [s]'\nset yrange [0:0.3]\nset xrange [2:5]\nplot '" + tracePath(out, tm) +
           "' using 'time':'time_to_exchange' with lines lw 2 title 'scheduled time to exchange', '' using 'time':'dt_s_min' "
@@ -314,7 +304,7 @@ void pushSweepReport(const std::vector<SweepResult>& results, const Fields&, con
     plot += std::string("set title 'toward the ") + dir + " side'\nplot for [i=2:" + std::to_string(configs.size() + 1) +
             "] '" + (out / "envelope.csv").string() + "' index " + std::to_string(idx++) + " using 1:i with linespoints lw 2\n";
   plot += "unset multiplot\n";
-  gnuplot(out, "envelope", "set terminal pngcairo size 1000,450 font ',10'\nset output '" + (out / "envelope.png").string() +
+  runGnuplot(out, "envelope", "set terminal pngcairo size 1000,450 font ',10'\nset output '" + (out / "envelope.png").string() +
                                "'\n" + plot);
 }
 
@@ -326,8 +316,23 @@ EnvelopeOptions envelopeOptions(const ExperimentCliOptions& o) {
   if (o.has_balance) e.modes = {o.balance};
   if (!o.phases.empty()) e.phases = o.phases;
   if (o.resolution > 0.0) e.resolution = o.resolution;
-  if (o.survive > 0.0) e.survive = o.survive;
+  if (o.survive > 0.0) {
+    if (o.survive > 10.0) throw std::invalid_argument("--survive: push-sweep: must be in (0, 10] s");
+    e.survive = o.survive;
+  }
   return e;
+}
+
+SpeedSweepOptions speedSweepOptions(const ExperimentCliOptions& o) {
+  SpeedSweepOptions s;
+  s.engine = o.engine;
+  if (o.has_balance) s.modes = {o.balance};
+  if (!o.directions.empty()) s.directions = o.directions;
+  if (o.survive > 0.0) s.hold = o.survive;
+  if (o.resolution > 0.0) s.resolution_linear = o.resolution;
+  if (o.resolution_angular > 0.0) s.resolution_angular = o.resolution_angular;
+  validate(s);
+  return s;
 }
 
 }  // namespace
@@ -343,7 +348,8 @@ Envelope pushEnvelope(const SimParameters& sim, const EnvelopeOptions& o) {
 }
 
 bool isExperiment(const std::string& name) {
-  return name == "tilt-release" || name == "push-walk-on-spot" || name == "push-sweep" || name == "model-sensitivity";
+  return name == "tilt-release" || name == "push-walk-on-spot" || name == "push-sweep" || name == "model-sensitivity" ||
+         name == "speed-sweep";
 }
 
 SweepReport experimentReport(const std::string& name) {
@@ -351,6 +357,7 @@ SweepReport experimentReport(const std::string& name) {
   if (name == "push-walk-on-spot") return pushWalkReport;
   if (name == "push-sweep") return pushSweepReport;
   if (name == "model-sensitivity") return modelSensitivityReport;
+  if (name == "speed-sweep") return speedSweepReport;
   return {};
 }
 
@@ -367,6 +374,7 @@ int runExperimentCli(const std::string& name, const ExperimentCliOptions& o) {
   if (name == "tilt-release") runSweepTo(tiltReleaseSweep(o), report, r, out);
   else if (name == "push-walk-on-spot") runSweepTo(pushWalkSweep(o), report, r, out);
   else if (name == "push-sweep") runSweepTo(PushSweep(o.sim, envelopeOptions(o), commonParameters(o)), report, r, out);
+  else if (name == "speed-sweep") runSweepTo(*makeSpeedSweep(o.sim, speedSweepOptions(o), commonParameters(o)), report, r, out);
   else {
     ModelSensitivityOptions m;
     m.variants_path = o.variants_path;

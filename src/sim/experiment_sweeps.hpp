@@ -8,6 +8,7 @@
 // | push-walk-on-spot | one configuration: the push while walking (trace)     | open, avc, timing, both (or --balance)   |
 // | push-sweep        | one envelope cell: the impulse bisection              | direction support, then swing; in each the fixed pose, then each configuration (open, avc, timing, both or --balance) with each phase (--phases) |
 // | model-sensitivity | one model variant: tilt-release open and avc, the impulse scan of open, avc, both, and avc and both at open's falling impulse | the variants in the order of the variants file |
+// | speed-sweep       | one cell: the bisection of the largest speed walked (speed_sweep.hpp) | each configuration (every BalanceMode or --balance), in each the directions (forward, backward, left, right, turn_left, turn_right or --directions) |
 //
 // Hence for N shards: push-sweep's 42 default cells go 14 to each of 3 shards; tilt-release has 2 runs, so
 // shards beyond the second are empty (valid, merged like the others).
@@ -15,6 +16,7 @@
 
 #include "experiments.hpp"
 #include "model_sensitivity.hpp"
+#include "speed_sweep.hpp"
 #include "sweep.hpp"
 
 #include <filesystem>
@@ -23,8 +25,8 @@
 
 namespace naowalk::sim {
 
-/// What `naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity` runs in
-/// process (no socket).
+/// What `naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity | speed-sweep`
+/// runs in process (no socket).
 /// | name          | unit | default | meaning                                                                |
 /// |---------------|------|---------|------------------------------------------------------------------------|
 /// | out_dir       |      | –       | output directory (created)                                            |
@@ -33,8 +35,10 @@ namespace naowalk::sim {
 /// | impulse       | N·s  | 3.0     | push-walk-on-spot: push impulse (NaN: default)                         |
 /// | seconds       | s    | default | run length of tilt-release and push-walk-on-spot (≤ 0: the default)     |
 /// | phases        | s    | default | push-sweep: push phases (empty: EnvelopeOptions' five)                  |
-/// | resolution    | N·s  | 0.05    | push-sweep: bisection resolution (≤ 0: default)                        |
-/// | survive       | s    | 3       | push-sweep: survived = no fall within this after the push (≤ 0: default) |
+/// | resolution    | N·s  | 0.05    | push-sweep: bisection resolution (≤ 0: default); speed-sweep: m/s, 0.01 |
+/// | resolution_angular | rad/s | 0.05 | speed-sweep: bisection resolution of the turns (≤ 0: default)        |
+/// | survive       | s    | 3       | push-sweep: survived = no fall within this after the push (≤ 0: default), (0, 10]; speed-sweep: the hold time, 30 |
+/// | directions    |      | all     | speed-sweep: the walking directions (empty: all six)                   |
 /// | variants_path |      | –       | model-sensitivity: the variants file (model_sensitivity.hpp)           |
 /// | scan          | N·s  | 2:0.1:4 | model-sensitivity: the impulse scan                                    |
 /// | threads       | –    | 0       | worker threads of the sweep's pool (0: all cores)                      |
@@ -50,7 +54,9 @@ struct ExperimentCliOptions {
   double seconds = 0.0;
   std::vector<double> phases;
   double resolution = 0.0;
+  double resolution_angular = 0.0;
   double survive = 0.0;
+  std::vector<WalkDirection> directions;
   std::string variants_path;
   ImpulseScan scan;
   int threads = 0;
@@ -70,7 +76,8 @@ bool isExperiment(const std::string& name);
 /// level for the configuration with the controller — avc / both — or the one given, every configuration
 /// under "configurations"), trace_<configuration>.csv and the figures; push-sweep metrics.json,
 /// envelope.json, envelope.md, envelope.csv, envelope.png; model-sensitivity metrics.json and
-/// model-sensitivity.md. Prints a summary on stdout. Returns 0. Throws on bad options or I/O errors.
+/// model-sensitivity.md; speed-sweep speeds.json, speeds_detail.json, speeds.md, speeds.csv, speeds.png and
+/// metrics.json. Prints a summary on stdout. Returns 0. Throws on bad options or I/O errors.
 int runExperimentCli(const std::string& name, const ExperimentCliOptions& o);
 /// The report that writes an experiment's outputs from its runs' results (empty if `name` is none).
 SweepReport experimentReport(const std::string& name);

@@ -6,8 +6,9 @@
 # The grids are small so the test stays short under the sanitizers: push-sweep with one configuration, one
 # phase, a 2 N·s bisection and 1 s survival (3 pushes per cell; 4 cells: 2 in shard 1, 1 each in shards 2
 # and 3); tilt-release without the tilt search, 2 s runs (2 configurations: shard 3 is empty);
-# model-sensitivity with two variants, one impulse and 3 s runs (shard 3 empty). Figures are off: gnuplot's PNGs are not part of the
-# comparison (the merge redraws them from the merged data when they are on).
+# model-sensitivity with two variants, one impulse and 3 s runs (shard 3 empty); speed-sweep with one configuration,
+# three directions (one cell per shard), 4 s holds and a coarse bisection (2–4 trials per cell). Figures are off:
+# gnuplot's PNGs are not part of the comparison (the merge redraws them from the merged data when they are on).
 set -euo pipefail
 sim=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")  # absolute: the script changes directory
 scratch=$2
@@ -36,6 +37,14 @@ expect_error "--shard 'a/b': expected K/N, two whole numbers such as 2/8" "$sim"
 expect_error "--shard '3': expected K/N" "$sim" --scenario tilt-release --shard 3 --out bad
 expect_error "--shard: 'walk-on-spot' is not a sweep" "$sim" --scenario walk-on-spot --shard 1/2 --out bad
 expect_error "--merge: give the output directory with --out DIR" "$sim" --merge somewhere
+expect_error "--directions: 'sideways' is not forward|backward|left|right|turn_left|turn_right" "$sim" \
+  --scenario speed-sweep --directions forward,sideways --out bad
+expect_error "--directions: left is given twice" "$sim" --scenario speed-sweep --directions left,left --out bad
+expect_error "speed-sweep: --survive (the hold time) must be in [4, 120] s" "$sim" --scenario speed-sweep --survive 200 \
+  --out bad
+expect_error "--resolution: speed-sweep takes M_S or M_S,RAD_S" "$sim" --scenario speed-sweep --resolution 0.1,0.1,0.1 \
+  --out bad
+expect_error "--survive: push-sweep: must be in (0, 10] s" "$sim" --scenario push-sweep --survive 30 --out bad
 [ ! -e bad ] || fail "a refused run wrote its output directory"
 
 # sweep NAME ARGS...: the unsharded run into NAME/whole, 3 shards into NAME/shard-K, the merge into NAME/merged;
@@ -63,6 +72,8 @@ sweep tilt-release --scenario tilt-release --no-tilt-search --seconds 2 --thread
 printf '[default]\n\n[delay 3 cycles]\ntiming.delay_cycles = 3\n' >variants.ini
 sweep model-sensitivity --scenario model-sensitivity --variants variants.ini --scan-impulses 3.0:0.5:3.0 \
   --seconds 3 --threads 2
+sweep speed-sweep --scenario speed-sweep --balance open --directions forward,left,turn_right --survive 4 \
+  --resolution 0.08,0.4 --threads 2
 
 # Shards that do not belong together.
 expect_error "missing shard(s) 2/3 of push-sweep" "$sim" --merge push-sweep/shard-1 push-sweep/shard-3 --out m1

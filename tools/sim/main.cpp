@@ -19,6 +19,10 @@
 //               model-sensitivity reruns tilt-release and push-walk-on-spot for each model variant of
 //               FILE. Each is a sweep (src/sim/experiment_sweeps.hpp): --shard K/N runs part K of N of its
 //               run list and writes a shard directory instead of the outputs
+//   naowalk-sim --scenario speed-sweep [--balance B] [--directions LIST] [--survive S] [--resolution M_S[,RAD_S]]
+//               [--threads N] [--shard K/N]   issue 13: per configuration and direction the largest commanded
+//               speed walked S s (default 30) from standing without a fall, by bisection up to the planner's speed
+//               box (src/sim/speed_sweep.hpp): speeds.json, speeds_detail.json, speeds.md, speeds.png
 //   naowalk-sim --merge DIR... --out DIR  the shard directories of one sweep into its outputs, the same
 //               bytes as the unsharded run
 //   naowalk-sim --scenario soak [--seconds 3600] [--seed N]   the soak (tools/soak.sh): no trace, a cycle log,
@@ -195,8 +199,12 @@ int main(int argc, char** argv) {
       ("merge", po::value<std::vector<std::string>>()->multitoken(),
        "merge the shard directories DIR... of one sweep into --out (what the unsharded run writes)")
       ("phases", po::value<std::string>(), "push-sweep: push phases after the support exchange [s], comma-separated")
-      ("resolution", po::value<double>(), "push-sweep: bisection resolution [N s] (default 0.05)")
-      ("survive", po::value<double>(), "push-sweep: survived = no fall within this after the push [s] (default 3)")
+      ("resolution", po::value<std::string>(), "push-sweep: bisection resolution [N s] (default 0.05); speed-sweep: "
+       "M_S[,RAD_S] for the translations and the turns (default 0.01,0.05)")
+      ("survive", po::value<double>(), "push-sweep: survived = no fall within this after the push [s] (default 3); "
+       "speed-sweep: the hold time [s] (default 30)")
+      ("directions", po::value<std::string>(), "speed-sweep: walking directions, comma-separated (default forward,"
+       "backward,left,right,turn_left,turn_right)")
       ("variants", po::value<std::string>(), "model-sensitivity: the variants file (default tools/experiments/model-variants.ini)")
       ("scan-impulses", po::value<std::string>(), "model-sensitivity: impulses tried FROM:STEP:TO [N s] (default 2.0:0.1:4.0)")
       ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
@@ -250,13 +258,14 @@ int main(int argc, char** argv) {
     if (record && vm.count("realtime"))
       throw std::invalid_argument("--video/--frames need lock-step (rendering a frame takes ~60 ms, which in "
                                   "--realtime would delay the device and change the run)");
-    const bool experiment = isExperiment(name) && (name == "push-sweep" || name == "model-sensitivity" || !vm.count("external"));
+    const bool many_runs = name == "push-sweep" || name == "model-sensitivity" || name == "speed-sweep";
+    const bool experiment = isExperiment(name) && (many_runs || !vm.count("external"));
     if (vm.count("shard") && !experiment)
       throw std::invalid_argument("--shard: '" + name + "' is not a sweep run in process (sweeps: tilt-release, "
-                                  "push-walk-on-spot, push-sweep, model-sensitivity; not with --external)");
+                                  "push-walk-on-spot, push-sweep, model-sensitivity, speed-sweep; not with --external)");
     // Issue 6 experiments: in process on the closed loop (src/sim/experiments.hpp), every configuration
     // unless --balance; the module behind the socket is the other scenarios' path (and --external's).
-    if (record && experiment && (name == "push-sweep" || name == "model-sensitivity"))
+    if (record && experiment && many_runs)
       throw std::invalid_argument("--video/--frames film one run; '" + name + "' is many runs");
     if (experiment && !record) {
       ExperimentCliOptions x;
@@ -280,12 +289,31 @@ int main(int argc, char** argv) {
       }
       if (vm.count("phases")) x.phases = parsePhases(vm["phases"].as<std::string>());
       if (vm.count("resolution")) {
-        x.resolution = vm["resolution"].as<double>();
-        if (!(x.resolution > 0.0)) throw std::invalid_argument("--resolution: must be > 0 N s");
+        // push-sweep: one impulse [N s]; speed-sweep: LINEAR[,ANGULAR] [m/s, rad/s], one value for both.
+        const bool speeds = name == "speed-sweep";
+        const std::vector<double> r = parseNumberList(vm["resolution"].as<std::string>(), "--resolution",
+                                                      speeds ? "a speed > 0" : "an impulse > 0 N s", "value", 1e-9);
+        if (r.size() > (speeds ? 2u : 1u))
+          throw std::invalid_argument(speeds ? "--resolution: speed-sweep takes M_S or M_S,RAD_S"
+                                             : "--resolution: one impulse [N s]");
+        x.resolution = r.front();
+        x.resolution_angular = r.back();
       }
       if (vm.count("survive")) {
         x.survive = vm["survive"].as<double>();
-        if (!(x.survive > 0.0 && x.survive <= 10.0)) throw std::invalid_argument("--survive: must be in (0, 10] s");
+        if (!(x.survive > 0.0)) throw std::invalid_argument("--survive: must be > 0 s");
+      }
+      if (vm.count("directions")) {
+        std::stringstream in(vm["directions"].as<std::string>());
+        for (std::string d; std::getline(in, d, ',');) {
+          WalkDirection w;
+          if (!parseWalkDirection(d, w))
+            throw std::invalid_argument("--directions: '" + d + "' is not forward|backward|left|right|turn_left|turn_right");
+          for (WalkDirection seen : x.directions)
+            if (seen == w) throw std::invalid_argument("--directions: " + d + " is given twice");
+          x.directions.push_back(w);
+        }
+        if (x.directions.empty()) throw std::invalid_argument("--directions: give at least one direction");
       }
       x.variants_path = vm.count("variants") ? vm["variants"].as<std::string>() : std::string(NAOWALK_SIM_VARIANTS_PATH);
       if (vm.count("scan-impulses")) x.scan = parseImpulseScan(vm["scan-impulses"].as<std::string>());
