@@ -52,14 +52,16 @@ std::string jsonString(const std::string& s) {
 
 void writeTraceCsv(const RunResult& r, std::ostream& o) {
   o << "time,com_x,com_y,com_z,com_vy,zmp_x,zmp_y,com_cmd_x,com_cmd_y,zmp_ref_x,zmp_ref_y,torso_roll,torso_pitch,"
-       "roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,time_to_exchange,dt_s_min,delay,"
-       "delay_reason,step_stretch,sole_angle,avc_offset,exchange,push_force,module_state,telemetry,fallen";
+       "torso_x,torso_y,torso_yaw,roll_rate,gyro_x,sole_roll_l,sole_roll_r,force_l,force_r,support,time_to_exchange,"
+       "dt_s_min,delay,delay_reason,step_stretch,sole_angle,avc_offset,exchange,push_force,module_state,telemetry,"
+       "fallen";
   for (std::size_t j = 0; j < kJointCount; ++j) o << ",q_" << jointName(static_cast<Joint>(j));
   o << ",sole_l_x,sole_l_y,sole_r_x,sole_r_y,clearance_l,clearance_r,com_meas_x,com_meas_y,com_meas_vy\n";
   for (const TraceRow& w : r.trace) {
     const double vals[] = {w.time, w.com.x(), w.com.y(), w.com.z(), w.com_velocity.y(), w.zmp.x(), w.zmp.y(),
                            w.com_cmd.x(), w.com_cmd.y(), w.zmp_ref.x(), w.zmp_ref.y(), w.torso_roll, w.torso_pitch,
-                           w.roll_rate, w.gyro_x, w.sole_roll[0], w.sole_roll[1], w.foot_force[0], w.foot_force[1]};
+                           w.torso.x, w.torso.y, w.torso.theta, w.roll_rate, w.gyro_x, w.sole_roll[0], w.sole_roll[1],
+                           w.foot_force[0], w.foot_force[1]};
     bool first = true;
     for (double v : vals) {
       if (!first) o << ',';
@@ -135,6 +137,25 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "  \"module_cycles\": " << r.module_cycles << ",\n";
   o << "  \"module_watchdog_holds\": " << r.module_watchdog << ",\n";
   o << "  \"module_final_state\": " << jsonString(r.final_state) << ",\n";
+  o << "  \"requests\": " << r.requests << ",\n";
+  o << "  \"falls\": " << (r.fell ? 1 : 0) << ",\n";
+  // Odometry against ground truth (issue 13): the module's pose since t = 0 minus the simulated torso's.
+  o << "  \"torso_end\": {\"x\": " << jsonNumber(r.torso_end.x) << ", \"y\": " << jsonNumber(r.torso_end.y)
+    << ", \"yaw\": " << jsonNumber(r.torso_end.theta) << "},\n";
+  auto pose = [](const Pose2& p) {
+    return "{\"x\": " + jsonNumber(p.x) + ", \"y\": " + jsonNumber(p.y) + ", \"theta\": " + jsonNumber(p.theta) + "}";
+  };
+  o << "  \"odometry_start\": " << (r.has_odometry ? pose(r.odometry_start) : "null") << ",\n";
+  o << "  \"odometry_end\": " << (r.has_odometry ? pose(r.odometry_end) : "null") << ",\n";
+  if (r.has_odometry) {
+    const Pose2 moved = r.odometry_start.relative(r.odometry_end);
+    const double ex = moved.x - r.torso_end.x, ey = moved.y - r.torso_end.y;
+    o << "  \"odometry_error_end\": {\"x\": " << jsonNumber(ex) << ", \"y\": " << jsonNumber(ey)
+      << ", \"theta\": " << jsonNumber(wrapAngle(moved.theta - r.torso_end.theta))
+      << ", \"distance\": " << jsonNumber(std::hypot(ex, ey)) << "},\n";
+  } else {
+    o << "  \"odometry_error_end\": null,\n";
+  }
   // Fault injection and robustness (issue 7): what the device injected, what the module counted.
   o << "  \"faults\": {";
   for (std::size_t i = 0; i < kFaultKindCount; ++i)
