@@ -59,7 +59,7 @@
 // | max_separation       | m    | 0.20    | maximum lateral distance swing↔support foot, support frame (0.2 m/s sideways) |
 // | max_step_forward     | m    | 0.08    | max swing-foot x ahead of the support foot per step, ≥ 0          |
 // | max_step_backward    | m    | 0.05    | max swing-foot x behind the support foot per step, ≥ 0 (0.2 m/s)  |
-// | max_step_turn        | rad  | 0.8     | max |yaw| of the swing foot relative to the support foot, [0, 1] (1.6 rad/s) |
+// | max_step_turn        | rad  | 1.0     | max |yaw| of the swing foot relative to the support foot, [0, 1] (2.0 rad/s) |
 // | start_delay          | s    | 0.25    | standing → first step: double support kept after the request, ≥ 0 |
 // | stand_transfer       | s    | 0.0125  | ZMP transfer to the midpoint at the start of a final stand, ≥ 0   |
 // | foot_toe             | m    | 0.10    | foot rectangle: extent ahead of the foot frame, > 0               |
@@ -161,7 +161,7 @@ class FootstepPlanner {
     double max_separation = 0.20;
     double max_step_forward = 0.08;
     double max_step_backward = 0.05;
-    double max_step_turn = 0.8;
+    double max_step_turn = 1.0;
     double start_delay = 0.25;
     double stand_transfer = 0.0125;
     double foot_toe = 0.10;

@@ -21,8 +21,8 @@
 // |--------------------|-----------|---------|----------------------------------------------------------|
 // | ankle_gain         | rad/(rad/s) | 0.05  | support AnklePitch per filtered pitch rate, [−1, 1]       |
 // | ankle_angle_gain   | rad/rad   | 0.0     | support AnklePitch per pitch error, [−2, 2]              |
-// | hip_gain           | rad/(rad/s) | 0.0   | support HipPitch per filtered pitch rate, [−1, 1]         |
-// | gyro_time_constant | s         | 0.02    | low-pass of the pitch rate, [0, 1]                       |
+// | hip_gain           | rad/(rad/s) | 0.05  | support HipPitch per filtered pitch rate, [−1, 1]         |
+// | gyro_time_constant | s         | 0.0     | low-pass of the pitch rate, [0, 1] (0: none)             |
 // | max_offset         | rad       | 0.15    | limit of each offset, [0, 0.5]                           |
 // | enabled            | –         | true    | false: offsets 0 (the engine's `open` configuration keeps it on: see walking_engine.hpp) |
 #pragma once
@@ -34,8 +34,8 @@ class SagittalBalance {
   struct Parameters {
     double ankle_gain = 0.05;
     double ankle_angle_gain = 0.0;
-    double hip_gain = 0.0;
-    double gyro_time_constant = 0.02;
+    double hip_gain = 0.05;
+    double gyro_time_constant = 0.0;
     double max_offset = 0.15;
     double com_gain = 0.0;       ///< m/rad: x_c = −com_gain·(e + com_rate_time·ω_f), fed to the sagittal MPC
     double com_rate_time = 0.0;  ///< s

@@ -408,7 +408,7 @@ TEST_CASE(request_clipping_is_reported) {
   CHECK_NEAR(r.applied.vy, -0.2, 1e-12);  // open to 0.20 m every other step
   r = fp.setRequest(WalkRequest::velocity(0.0, 0.0, 5.0));
   CHECK(r.clipped);
-  CHECK_NEAR(r.applied.vtheta, 1.6, 1e-12);  // 0.8 rad every other step
+  CHECK_NEAR(r.applied.vtheta, 2.0, 1e-12);  // 1.0 rad every other step
   r = fp.setRequest(WalkRequest::velocity(0.1, 0.02, 0.3));
   CHECK(!r.clipped);
   CHECK(!r.rejected);
@@ -491,15 +491,15 @@ TEST_CASE(limit_step_widens_then_reduces_the_turn) {
   CHECK_GE(laneMargin(Pose2{}, q, Side::Left), -1e-12);
   CHECK_GE(laneMargin(q, Pose2{}, Side::Right), -1e-12);
   // Full forward step with full toe-out: even 0.20 m is not enough → the turn is reduced.
-  q = fp.limitStep(Side::Left, {0.08, 0.10, 0.8}, &clipped);
+  q = fp.limitStep(Side::Left, {0.08, 0.10, 1.0}, &clipped);
   CHECK(clipped);
-  CHECK_LT(q.theta, 0.8);
+  CHECK_LT(q.theta, 1.0);
   CHECK_GT(q.theta, 0.4);
   CHECK_NEAR(q.y, 0.20, 1e-9);
   CHECK_GE(laneMargin(Pose2{}, q, Side::Left), -1e-9);
   CHECK_GE(laneMargin(q, Pose2{}, Side::Right), -1e-9);
   // Mirror image for the right foot.
-  const Pose2 m = fp.limitStep(Side::Right, {0.08, -0.10, -0.8});
+  const Pose2 m = fp.limitStep(Side::Right, {0.08, -0.10, -1.0});
   CHECK_NEAR(m.x, q.x, 1e-15);
   CHECK_NEAR(m.y, -q.y, 1e-15);
   CHECK_NEAR(m.theta, -q.theta, 1e-15);
@@ -508,7 +508,7 @@ TEST_CASE(limit_step_widens_then_reduces_the_turn) {
   CHECK(clipped);
   CHECK_EQ(q.x, 0.08);
   CHECK_GE(q.y, 0.095);
-  CHECK_LE(q.theta, 0.8);
+  CHECK_LE(q.theta, 1.0);
   q = fp.limitStep(Side::Left, {kNaN, 0.1, 0.0}, &clipped);
   CHECK(clipped);
   CHECK_EQ(q.x, 0.0);
