@@ -141,10 +141,15 @@ FootstepPlanner::RequestReport FootstepPlanner::setRequest(const WalkRequest& r)
         return rep;
       }
       const double T = p_.step_duration;
-      a = WalkRequest::velocity(std::clamp(r.vx, -p_.max_step_backward / T, p_.max_step_forward / T),
-                                std::clamp(r.vy, -(p_.max_separation - p_.foot_separation) / (2.0 * T),
-                                           (p_.max_separation - p_.foot_separation) / (2.0 * T)),
-                                std::clamp(r.vtheta, -p_.max_step_turn / (2.0 * T), p_.max_step_turn / (2.0 * T)));
+      const SpeedBox box = speedBox(p_);
+      a = WalkRequest::velocity(std::clamp(r.vx, -box.backward, box.forward),
+                                std::clamp(r.vy, -box.sideways, box.sideways), std::clamp(r.vtheta, -box.turn, box.turn));
+      // Combined requests: inside the ellipsoid through the box's maxima on the axes (header comment).
+      const double nx = a.vx / (a.vx >= 0.0 ? box.forward : box.backward), ny = a.vy / box.sideways,
+                   nt = a.vtheta / box.turn;
+      const double norm = std::sqrt((std::isfinite(nx) ? nx * nx : 0.0) + (std::isfinite(ny) ? ny * ny : 0.0) +
+                                    (std::isfinite(nt) ? nt * nt : 0.0));
+      if (norm > 1.0) a = WalkRequest::velocity(a.vx / norm, a.vy / norm, a.vtheta / norm);
       if (a.vtheta != 0.0) {
         // The turning step from parallel feet at this speed: if the no-crossing rule cannot be met even
         // at max_separation, limitStep reduces the turn; report the yaw rate that will really be walked.

@@ -29,6 +29,13 @@
 //     turn (bisection, bounded). Hence the effective minimum separation of parallel feet is
 //     max(min_separation, 2·foot_half_width + foot_clearance) = 0.095 m with the defaults.
 //
+// Speed region: each component within the step box's speed (speedBox: max_step_forward/T, max_step_backward/T,
+// (max_separation − foot_separation)/(2T), max_step_turn/(2T)), and a combined request within the ellipsoid
+// through those maxima ((vx/vx_max)² + (vy/vy_max)² + (vθ/vθ_max)² ≤ 1; outside it the request is scaled down
+// along its own direction), as rUNSWift's walk clips its requests. Why: every corner of the box at once (0.32 m/s
+// forward, 0.2 m/s sideways and 2 rad/s together) is far beyond what any axis alone needs, and the calibrated
+// simulated Nao fell within seconds on such random combinations.
+//
 // Acceleration limits: each step walks `speed`, the previous step's speed moved toward the request by at
 // most max_acceleration·step_duration per component (standing counts as speed 0). Standing → 0.3 m/s takes
 // four steps (1 s) with the defaults; a Stand request first slows down the same way, then closes the feet.
@@ -239,15 +246,16 @@ class FootstepPlanner {
 
 /// The planner's speed box: the largest walk request per axis that setRequest accepts without clipping, from
 /// the per-step limits above (one step of step_duration T moves the robot by vx·T; sideways and turning need
-/// two steps, the opening and the closing one). A request inside the box on every axis is walked as asked,
-/// except that a turn may be reduced further by the no-crossing rule (setRequest reports it as clipped).
+/// two steps, the opening and the closing one). A request on one axis inside the box is walked as asked; a combined
+/// one must also lie inside the ellipsoid through these maxima (file comment), and a turn may be reduced further
+/// by the no-crossing rule (setRequest reports both as clipped).
 /// | name      | unit  | value                                       |
 /// |-----------|-------|---------------------------------------------|
 /// | forward   | m/s   | max_step_forward / T                        |
 /// | backward  | m/s   | max_step_backward / T (a magnitude, ≥ 0)    |
 /// | sideways  | m/s   | (max_separation − foot_separation) / (2T)   |
 /// | turn      | rad/s | max_step_turn / (2T)                        |
-/// Defaults: 0.32, 0.16, 0.12 m/s and 1.0 rad/s. Parameters that FootstepPlanner would reject give what the
+/// Defaults: 0.32, 0.20, 0.20 m/s and 2.0 rad/s. Parameters that FootstepPlanner would reject give what the
 /// formulas give (T ≤ 0: all zero), so callers can show the box of a configuration they have not validated.
 struct SpeedBox {
   double forward = 0.0;

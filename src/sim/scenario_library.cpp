@@ -124,6 +124,7 @@ Scenario soakScenario(double seconds, std::uint64_t seed, const SpeedBox& box) {
   auto uniform = [&draw](double lo, double hi) { return draw.uniform(lo, hi); };
   Scenario s;
   s.name = "soak";
+  s.balance = BalanceMode::Both;  // the configuration the field walk is measured in (issue 13)
   s.description = "soak: random walking on the spot, velocity requests in the whole speed box, pauses and "
                   "sub-envelope pushes";
   s.seconds = seconds;
@@ -155,6 +156,7 @@ Scenario randomWalkScenario(double seconds, std::uint64_t seed, const SpeedBox& 
   Draw draw(seed);
   Scenario s;
   s.name = "random-walk";
+  s.balance = BalanceMode::Both;  // the configuration the field walk is measured in (issue 13)
   s.description = "seeded random velocity requests (move, move-toward) in the whole speed box every 0.5-3 s, ~10 % stops";
   s.seconds = seconds;
   using A = ScenarioEvent::Action;

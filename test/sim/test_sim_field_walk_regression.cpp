@@ -1,10 +1,9 @@
 // The field walk (issue 13): the simulated Nao, driven by the locomotion module through its socket, walks forward
-// at 0.25 m/s, sideways (left) at 0.15 m/s and turns at 1.6 rad/s, each for 15 s from standing in the engine's
-// default balance configuration. Each must still stand at the end, and the speed its torso really reached
+// at 0.25 m/s, sideways (left) at 0.15 m/s and turns at 1.6 rad/s, each for 15 s from standing with both of the
+// paper's balance controllers (`both`, the issue's configuration) and default parameters. Each must still stand at the end, and the speed its torso really reached
 // (ground truth, robot frame, mean over the steady part from 3 s to 15 s: achievedVelocity) must be within 15 % of
 // the request along the requested axis. The requests are those of a field walk (B-Human walks 0.23 m/s forward,
-// 0.19–0.20 sideways, 1.57–1.75 rad/s; src/sim/model/README.md §8), so sideways and turning lie beyond the default
-// planner's speed box (0.12 m/s, 1.0 rad/s): the engine must grow its box for these to pass.
+// 0.19–0.20 sideways, 1.57–1.75 rad/s; src/sim/model/README.md §8).
 #include "check.hpp"
 
 #if NAOWALK_SIM_HAS_SERVER
@@ -29,7 +28,7 @@ constexpr double kTolerance = 0.15;  // of the request
 void fieldWalk(const char* what, double vx, double vy, double vtheta, int axis) {
   Scenario s;
   s.name = what;
-  s.balance = WalkingEngine::Parameters{}.balance;
+  s.balance = BalanceMode::Both;
   s.seconds = kSeconds;
   ScenarioEvent e;
   e.time = 0.0;

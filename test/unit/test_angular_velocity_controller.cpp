@@ -63,7 +63,7 @@ TEST_CASE(eq7_makes_the_mpc_yield_toward_the_lean) {
 }
 
 TEST_CASE(phase_lead_standing_and_eq7_while_walking) {
-  // Standing: y_c = −K_c (θ + rate_time·θ̇); walking: walking_rate_time (default 0, pure Eq. 7).
+  // Standing: y_c = −K_c (θ + rate_time·θ̇); walking: the same with walking_rate_time (0.15 s).
   AngularVelocityController avc;
   const Eigen::Vector3d x(0.0, 0.0, 0.0);
   AngularVelocityInput in = input(0.02, x);
@@ -72,7 +72,10 @@ TEST_CASE(phase_lead_standing_and_eq7_while_walking) {
   CHECK_NEAR(o.raw_offset, -0.5 * (0.02 + 0.2 * -0.5), 1e-15);  // +0.04 m: the lead reverses the yield
   in.walking = true;
   o = avc.update(in);
-  CHECK_NEAR(o.raw_offset, -0.5 * 0.02, 1e-15);
+  CHECK_NEAR(o.raw_offset, -0.5 * (0.02 + 0.15 * -0.5), 1e-15);
+  AngularVelocityController::Parameters eq7;
+  eq7.walking_rate_time = 0.0;  // pure Eq. 7 while walking
+  CHECK_NEAR(AngularVelocityController(eq7).update(in).raw_offset, -0.5 * 0.02, 1e-15);
   in.walking = false;
   in.sole_angle_rate = std::numeric_limits<double>::quiet_NaN();  // a bad rate: no lead, θ still used
   o = avc.update(in);

@@ -144,7 +144,7 @@ TEST_CASE(step_timing_stretches_the_step_when_the_measured_com_is_thrown_outward
     CHECK_GT(push_start, 0.0);
   }
   CHECK_EQ(stretch[0], 0.0);  // open loop never delays
-  CHECK_GT(stretch[1], 0.02);
+  CHECK_GE(stretch[1], 0.02);  // at least two cycles of delay
   CHECK_GT(edge_delays[1], 1);
 }
 

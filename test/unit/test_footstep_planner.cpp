@@ -382,14 +382,14 @@ TEST_CASE(acceleration_limits_ramp_starts_stops_and_reversals) {
   FootstepPlanner::Parameters pp;
   pp.max_acceleration_x = 0.0;
   FootstepPlanner free_x(pp);
-  free_x.setRequest(WalkRequest::velocity(0.3, 0.2, 1.5));
+  free_x.setRequest(WalkRequest::velocity(0.15, 0.12, 1.2));  // inside the speed ellipsoid
   free_x.update(0.0, 3.0);
   const std::vector<Pose2> v = stepSpeeds(free_x, 0.0);
-  CHECK_NEAR(v[0].x, 0.3, 1e-12);
+  CHECK_NEAR(v[0].x, 0.15, 1e-12);
   CHECK_NEAR(v[0].y, 0.1, 1e-12);
-  CHECK_NEAR(v[1].y, 0.2, 1e-12);
+  CHECK_NEAR(v[1].y, 0.12, 1e-12);
   CHECK_NEAR(v[0].theta, 1.0, 1e-12);
-  CHECK_NEAR(v[1].theta, 1.5, 1e-12);
+  CHECK_NEAR(v[1].theta, 1.2, 1e-12);
   pp.max_acceleration_x = -1.0;
   CHECK_THROWS_WITH((void)FootstepPlanner{pp}, std::invalid_argument, "max_acceleration_x");
 }
@@ -418,16 +418,25 @@ TEST_CASE(request_clipping_is_reported) {
   r = fp.setRequest(WalkRequest::stand());
   CHECK(!r.clipped);
   CHECK(r.applied.mode == WalkRequest::Mode::Stand);
+  // Combined: every axis at its maximum is scaled onto the ellipsoid through the maxima, along its direction.
+  r = fp.setRequest(WalkRequest::velocity(0.32, -0.2, 2.0));
+  CHECK(r.clipped);
+  CHECK_NEAR(r.applied.vx, 0.32 / std::sqrt(3.0), 1e-12);
+  CHECK_NEAR(r.applied.vy, -0.2 / std::sqrt(3.0), 1e-12);
+  CHECK_NEAR(r.applied.vtheta, 2.0 / std::sqrt(3.0), 1e-12);
+  r = fp.setRequest(WalkRequest::velocity(-0.1, 0.1, 1.0));  // (0.5² + 0.5² + 0.5²) < 1: as asked
+  CHECK(!r.clipped);
+  CHECK_EQ(r.applied.vx, -0.1);
 
-  // With a narrow step box the no-crossing rule limits the turn at full forward speed.
+  // With a narrow step box the no-crossing rule limits the turn walking forward.
   FootstepPlanner::Parameters p;
   p.max_separation = 0.12;
   FootstepPlanner narrow(p);
-  r = narrow.setRequest(WalkRequest::velocity(0.32, 0.0, 1.0));
+  r = narrow.setRequest(WalkRequest::velocity(0.25, 0.0, 1.0));
   CHECK(r.clipped);
   CHECK_LT(r.applied.vtheta, 0.9);
   CHECK_GT(r.applied.vtheta, 0.1);
-  CHECK_EQ(r.applied.vx, 0.32);
+  CHECK_EQ(r.applied.vx, 0.25);
   r = narrow.setRequest(WalkRequest::velocity(0.0, 0.0, 1.0));  // on the spot 0.5 rad fits in 0.12 m
   CHECK_NEAR(r.applied.vtheta, 1.0, 1e-12);
   narrow.setRequest(WalkRequest::velocity(0.32, 0.04, 1.0));
@@ -465,12 +474,12 @@ TEST_CASE(speed_box_is_where_set_request_clips) {
     CHECK(fp.setRequest(WalkRequest::velocity(0.0, out * b.sideways, 0.0)).clipped);
     CHECK(fp.setRequest(WalkRequest::velocity(0.0, 0.0, out * b.turn)).clipped);
   }
-  // The defaults' box (footstep_planner.hpp): 0.08 m, 0.04 m, 0.06 m and 0.5 rad per 0.25 s step.
+  // The defaults' box (footstep_planner.hpp): 0.08 m, 0.05 m, 0.10 m and 1.0 rad per 0.25 s step.
   const SpeedBox d = speedBox(FootstepPlanner::Parameters{});
   CHECK_NEAR(d.forward, 0.32, 1e-12);
-  CHECK_NEAR(d.backward, 0.16, 1e-12);
-  CHECK_NEAR(d.sideways, 0.12, 1e-12);
-  CHECK_NEAR(d.turn, 1.0, 1e-12);
+  CHECK_NEAR(d.backward, 0.20, 1e-12);
+  CHECK_NEAR(d.sideways, 0.20, 1e-12);
+  CHECK_NEAR(d.turn, 2.0, 1e-12);
   FootstepPlanner::Parameters bad;
   bad.step_duration = 0.0;
   CHECK_EQ(speedBox(bad).forward, 0.0);

@@ -218,11 +218,19 @@ double calibratedTarget(const PreviewMpc& mpc, TargetEnergyCalibrator& cal) {
   return cal.target();
 }
 
+/// The ideal LIPM gait repeats its exchange energy to a fraction of a percent: the tight margin of the ideal case
+/// (the default 0.02 m²/s² is for the scatter of a real or simulated robot, step_timing_controller.hpp).
+TargetEnergyCalibrator::Parameters idealCalibration() {
+  TargetEnergyCalibrator::Parameters p;
+  p.margin = 0.001;
+  return p;
+}
+
 }  // namespace
 
 TEST_CASE(nominal_gait_calibration_and_silence) {
   const PreviewMpc mpc = makeMpc();
-  TargetEnergyCalibrator cal;
+  TargetEnergyCalibrator cal(idealCalibration());
   const double et = calibratedTarget(mpc, cal);
   CHECK(cal.calibrated());
   std::printf("  calibrated E_t = %.5f m^2/s^2 (recorded min %.5f max %.5f)\n", et, cal.minimum(),
@@ -251,7 +259,7 @@ TEST_CASE(nominal_gait_calibration_and_silence) {
 
 TEST_CASE(step_timing_raises_the_survivable_outward_push) {
   const PreviewMpc mpc = makeMpc();
-  TargetEnergyCalibrator cal;
+  TargetEnergyCalibrator cal(idealCalibration());
   StepTimingController::Parameters sp;
   sp.target_energy = calibratedTarget(mpc, cal);
   const StepTimingController timing(sp);
