@@ -23,9 +23,6 @@ SagittalBalance::SagittalBalance(const Parameters& p) : p_(p) {
   require(in(p.hip_gain, -1.0, 1.0), "hip_gain", "in [-1, 1] rad/(rad/s)");
   require(in(p.gyro_time_constant, 0.0, 1.0), "gyro_time_constant", "in [0, 1] s");
   require(in(p.max_offset, 0.0, 0.5), "max_offset", "in [0, 0.5] rad");
-  require(in(p.com_gain, -2.0, 2.0), "com_gain", "in [-2, 2] m/rad");
-  require(in(p.com_rate_time, 0.0, 1.0), "com_rate_time", "in [0, 1] s");
-  require(in(p.max_com_offset, 0.0, 0.1), "max_com_offset", "in [0, 0.1] m");
 }
 
 SagittalBalance::Output SagittalBalance::update(const Input& in) noexcept {
@@ -44,9 +41,7 @@ SagittalBalance::Output SagittalBalance::update(const Input& in) noexcept {
   const double hip = p_.hip_gain * filtered_;
   out.ankle = std::clamp(ankle, -p_.max_offset, p_.max_offset);
   out.hip = std::clamp(hip, -p_.max_offset, p_.max_offset);
-  const double xc = -p_.com_gain * (e + p_.com_rate_time * filtered_);
-  out.com_offset = std::clamp(xc, -p_.max_com_offset, p_.max_com_offset);
-  out.limited = out.ankle != ankle || out.hip != hip || out.com_offset != xc;
+  out.limited = out.ankle != ankle || out.hip != hip;
   return out;
 }
 

@@ -397,10 +397,6 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   const Eigen::Vector3d lat = n.x() * state_x_ + n.y() * state_y_;
   telemetry_.avc = avc_.update({est.sole_angle, est.sole_angle_rate, lat, support_lat, side, avc_on, walking});
   Eigen::Vector3d seen_x = state_x_, seen_y = state_y_;
-  // Sagittal feedback into the MPC (sagittal_balance.hpp), along the support foot's forward axis.
-  telemetry_.sagittal = sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T});
-  seen_x.x() += -n.y() * telemetry_.sagittal.com_offset;
-  seen_y.x() += n.x() * telemetry_.sagittal.com_offset;
   if (avc_on) {
     const Eigen::Vector3d d = telemetry_.avc.fused_state - lat;
     seen_x += n.x() * d;
@@ -440,6 +436,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   placeTorsoAndSolve({state_x_.x(), state_y_.x(), params_.com_height}, torso_yaw, feet, left_weight, q);
 
   // 8. Sagittal gyro balance on the legs that carry the robot (both in double support, never the swing leg).
+  telemetry_.sagittal = sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T});
   const bool left_loaded = phase != Support::Right, right_loaded = phase != Support::Left;
   for (const auto& [loaded, hip, ankle] : {std::tuple{left_loaded, Joint::LHipPitch, Joint::LAnklePitch},
                                          std::tuple{right_loaded, Joint::RHipPitch, Joint::RAnklePitch}}) {

@@ -37,9 +37,6 @@ class SagittalBalance {
     double hip_gain = 0.05;
     double gyro_time_constant = 0.0;
     double max_offset = 0.15;
-    double com_gain = 0.0;       ///< m/rad: x_c = −com_gain·(e + com_rate_time·ω_f), fed to the sagittal MPC
-    double com_rate_time = 0.0;  ///< s
-    double max_com_offset = 0.05;  ///< m
     bool enabled = true;
   };
 
@@ -54,7 +51,6 @@ class SagittalBalance {
     double filtered_rate = 0.0;  ///< ω_f [rad/s]
     double ankle = 0.0;          ///< rad, added to the support AnklePitch
     double hip = 0.0;            ///< rad, added to the support HipPitch
-    double com_offset = 0.0;     ///< m, x_c: added to the CoM the sagittal MPC sees (feedback only, like Eq. 7)
     bool limited = false;        ///< an offset hit max_offset
   };
 

@@ -71,9 +71,6 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("sagittal.hip_gain", p.sagittal.hip_gain, "rad/(rad/s)", "support HipPitch per filtered pitch rate");
   v("sagittal.gyro_time_constant", p.sagittal.gyro_time_constant, "s", "low-pass of the pitch rate");
   v("sagittal.max_offset", p.sagittal.max_offset, "rad", "limit of each sagittal offset");
-  v("sagittal.com_gain", p.sagittal.com_gain, "m/rad", "sagittal MPC feedback: CoM offset per torso pitch error");
-  v("sagittal.com_rate_time", p.sagittal.com_rate_time, "s", "phase lead of the sagittal MPC feedback");
-  v("sagittal.max_com_offset", p.sagittal.max_com_offset, "m", "limit of the sagittal MPC feedback offset");
   v("sagittal.enabled", p.sagittal.enabled, "-", "pitch gyro feedback at the support ankle and hip on/off");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");
