@@ -170,6 +170,12 @@ void WalkingEngine::reset() noexcept {
     if (telemetry_.com_placement_residual < 1e-9) break;
   }
   standing_pose_ = q;
+  measured_heading_ = 0.0;
+  commanded_heading_.fill(telemetry_.torso.theta);
+  heading_head_ = 0;
+  last_torso_ = telemetry_.torso.position();
+  telemetry_.odometry = telemetry_.torso;
+  telemetry_.heading_error = 0.0;
   telemetry_.com_x = state_x_;
   telemetry_.com_y = state_y_;
   telemetry_.com_z = params_.com_height;
@@ -321,6 +327,31 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   if (telemetry_.timing_active && d.delay > 0.0) planner_.stretchCurrentStep(t, d.delay);
 }
 
+void WalkingEngine::updateOdometry(const EstimatedState& est) noexcept {
+  // Heading: integrate the world yaw rate of the bias-corrected gyro (ZYX Euler rates), compare with the
+  // commanded heading of lag_cycles ago (what the gyro sees now), and turn the commanded torso motion by
+  // the difference, which is what the feet slipped. An invalid gyro sample holds the difference.
+  const double T = params_.cycle_time;
+  const Pose2& cmd = telemetry_.torso;
+  const std::size_t n = commanded_heading_.size();
+  const double delayed = commanded_heading_[(heading_head_ + n - static_cast<std::size_t>(params_.lag_cycles)) % n];
+  const double error_before = telemetry_.heading_error;
+  const double cp = std::cos(est.pitch);
+  if (!est.gyro_invalid && !est.imu_stuck && std::fabs(cp) > 0.1) {
+    const Eigen::Vector3d& w = est.angular_velocity;
+    measured_heading_ += T * (std::sin(est.roll) * w.y() + std::cos(est.roll) * w.z()) / cp;
+  } else {
+    measured_heading_ = delayed + error_before;
+  }
+  heading_head_ = (heading_head_ + 1) % n;
+  commanded_heading_[heading_head_] = cmd.theta;
+  telemetry_.heading_error = wrapAngle(measured_heading_ - delayed);
+  const Eigen::Vector2d step = Eigen::Rotation2Dd(telemetry_.heading_error) * (cmd.position() - last_torso_);
+  last_torso_ = cmd.position();
+  Pose2& odo = telemetry_.odometry;
+  odo = Pose2{odo.x + step.x(), odo.y + step.y(), wrapAngle(cmd.theta + telemetry_.heading_error)};
+}
+
 void WalkingEngine::placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_yaw,
                                        const FeetPose& feet, double left_weight,
                                        JointArray& q) noexcept {
@@ -434,6 +465,8 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   const double torso_yaw = left_yaw + 0.5 * wrapAngle(right_yaw - left_yaw);
   JointArray q = arm_pose_;
   placeTorsoAndSolve({state_x_.x(), state_y_.x(), params_.com_height}, torso_yaw, feet, left_weight, q);
+
+  updateOdometry(est);
 
   // 8. Sagittal gyro balance on the legs that carry the robot (both in double support, never the swing leg).
   telemetry_.sagittal = sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T});

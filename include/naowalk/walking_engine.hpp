@@ -26,6 +26,7 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -52,7 +53,9 @@ struct Telemetry {
   Eigen::Vector3d left_foot = Eigen::Vector3d::Zero();   ///< sole position [m], odometry
   Eigen::Vector3d right_foot = Eigen::Vector3d::Zero();  ///< sole position [m], odometry
   double left_yaw = 0.0, right_yaw = 0.0;                ///< sole yaw [rad], odometry
-  Pose2 torso;                       ///< torso ground projection and yaw, odometry
+  Pose2 torso;                       ///< commanded torso ground projection and yaw, odometry
+  Pose2 odometry;                    ///< the robot's pose estimate: `torso` corrected by the gyro's heading
+  double heading_error = 0.0;        ///< rad, measured − commanded heading (lag-aligned), integrated gyro
   double torso_height = 0.0;         ///< torso origin above the ground [m]
   double com_placement_residual = 0.0;  ///< |CoM(joints) − CoM(MPC)| after torso placement [m]
   bool ik_unreachable = false;       ///< a foot target was clamped to the reachable set
@@ -161,8 +164,10 @@ class WalkingEngine {
   /// timing of future exchanges, so switching never makes the commands jump.
   void setBalanceMode(BalanceMode m) noexcept { balance_ = m; }
   BalanceMode balanceMode() const noexcept { return balance_; }
-  /// Robot pose in the odometry frame (torso ground projection).
-  Pose2 odometry() const noexcept { return telemetry_.torso; }
+  /// Robot pose in the odometry frame (torso ground projection): the commanded torso motion, turned by the
+  /// heading error the gyro measured (Telemetry::odometry). The commanded pose alone misses every slip of
+  /// the feet on the floor: after 10 m at 0.3 m/s on the simulated Nao it was 0.185 rad and 1.4 m off.
+  Pose2 odometry() const noexcept { return telemetry_.odometry; }
   /// True while steps are being made (false once standing in double support with no step planned).
   bool isWalking() const noexcept;
 
@@ -183,6 +188,8 @@ class WalkingEngine {
   void timeExchange(const Step& current, double t) noexcept;
   /// E_t of the ideal cart-table gait walking on the spot (the fallback before online calibration).
   double modelTargetEnergy() const;
+  /// The odometry of the cycle from the commanded torso pose and the measured yaw rate.
+  void updateOdometry(const EstimatedState& est) noexcept;
   void placeTorsoAndSolve(const Eigen::Vector3d& com, double torso_yaw, const FeetPose& feet,
                           double left_weight, JointArray& q) noexcept;
 
@@ -209,6 +216,12 @@ class WalkingEngine {
   JointArray arm_pose_{};
   Eigen::Vector3d upper_body_moment_ = Eigen::Vector3d::Zero();  // Σ m·c of torso, head, arms [kg·m]
   Eigen::Vector3d com_offset_torso_ = Eigen::Vector3d::Zero();  // CoM in torso frame, warm start
+  // Odometry: the measured heading (gyro), the commanded headings of the last lag cycles (the gyro shows the
+  // command lag_cycles later), the previous commanded torso position.
+  double measured_heading_ = 0.0;
+  std::array<double, 33> commanded_heading_{};
+  std::size_t heading_head_ = 0;
+  Eigen::Vector2d last_torso_ = Eigen::Vector2d::Zero();
   Telemetry telemetry_;
 };
 

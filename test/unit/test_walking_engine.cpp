@@ -103,6 +103,36 @@ TEST_CASE(walking_on_the_spot_tracks_the_zmp_and_sways_8_to_11_mm) {
   CHECK_NEAR(engine.telemetry().torso.theta, 0.0, 1e-9);
 }
 
+TEST_CASE(odometry_turns_the_commanded_motion_by_the_measured_heading_error) {
+  // Walking forward at 0.2 m/s while the gyro reports a yaw rate the plan does not have (the feet slip
+  // round): the odometry heading follows the gyro and the path bends with it; a NaN gyro holds the error.
+  WalkingEngine engine;
+  SensorFrame s;
+  const WalkRequest fwd = WalkRequest::velocity(0.2, 0.0, 0.0);
+  for (int k = 0; k < 200; ++k) engine.step(s, fwd);  // ramping up, gyro 0: odometry = commanded
+  CHECK_NEAR(engine.odometry().theta, 0.0, 1e-9);
+  CHECK_NEAR(engine.odometry().x, engine.telemetry().torso.x, 1e-9);
+  s.gyro.z() = 0.1;  // rad/s of unplanned turn
+  for (int k = 0; k < 300; ++k) {
+    s.accelerometer.z() = kGravity + (k % 2 ? 1e-4 : -1e-4);  // a live IMU (identical frames read as stuck)
+    engine.step(s, fwd);
+  }
+  const Telemetry& t = engine.telemetry();
+  CHECK_NEAR(t.heading_error, 0.3, 0.01);  // 3 s × 0.1 rad/s
+  CHECK_NEAR(engine.odometry().theta, t.torso.theta + t.heading_error, 1e-9);
+  CHECK_NEAR(t.torso.theta, 0.0, 1e-9);           // the plan itself walks straight
+  CHECK_GT(engine.odometry().y, 0.02);            // the odometry path bends to the left
+  CHECK_LT(engine.odometry().x, t.torso.x - 1e-3);
+  s.gyro.z() = std::numeric_limits<double>::quiet_NaN();
+  const double held = t.heading_error;
+  for (int k = 0; k < 50; ++k) {
+    s.accelerometer.z() = kGravity + (k % 2 ? 1e-4 : -1e-4);
+    engine.step(s, fwd);
+  }
+  CHECK_NEAR(engine.telemetry().heading_error, held, 1e-9);
+  CHECK(std::isfinite(engine.odometry().x) && std::isfinite(engine.odometry().y));
+}
+
 TEST_CASE(commanded_joints_put_the_com_and_feet_where_the_pattern_says) {
   WalkingEngine engine;
   SensorFrame s;
