@@ -1,16 +1,11 @@
 // Experiment 2 (paper Figs. 7-8, issue 6): a lateral push while walking on the spot, the paper's
-// parameters (engine defaults), a fixed impulse of 3 N·s toward the left for 0.1 s at the torso CoM
+// parameters (engine defaults), a fixed impulse toward the left for 0.1 s at the torso CoM
 // height at t = 2.5 s, on the in-process closed loop.
 //
 // Issue 6 acceptance: open loop falls; both controllers together survive and regain the regular pace
-// within 0.75 s (paper: 0.5 s); angular-velocity control alone is slower or falls. Measured
-// (tools/experiments/experiments.md): at 3 N·s (the smallest 0.5 N·s step where open loop falls) open and
-// timing alone fall, avc and both survive (asserted). The regular pace: avc 2.24 s after the push, both
-// 2.57 s (three edge-bound delays, the first the 0.5 s cap while the robot hangs on a sole edge) —
-// pinned, not met; at 3 N·s both is not faster than avc alone. The margin is thin: in 0.1 N·s steps open
-// loop falls from 3.0, avc and both from 3.1 N·s (--scenario model-sensitivity: -0.1 … +0.5 N·s over 14
-// servo, contact and delay variants), so a model change can move 3 N·s out of the window.
-// Undisturbed, the step-timing rule is silent (asserted).
+// within 0.75 s (paper: 0.5 s); angular-velocity control alone is slower or falls. On the rigid servos of issue 6
+// that held at 3 N·s; on the calibrated joints and the field-walk defaults it does not (below, pinned as
+// measured). Undisturbed, the step-timing rule is silent (asserted).
 #include "check.hpp"
 
 #include "../../src/sim/experiments.hpp"
@@ -71,53 +66,41 @@ TEST_CASE(step_timing_is_silent_in_undisturbed_walking) {
   }
 }
 
-TEST_CASE(open_loop_falls) {
-  // Calibrated joints (issue 12): open loop now survives 3.2 N·s and falls at 3.4 (rigid servos: fell at 3.0).
-  CHECK(!run(BalanceMode::Open, 3.2).fell);
-  const PushWalkMetrics m = run(BalanceMode::Open, 3.4);
+// Issue 13 (the field walk: ZMP lead, 13 mm lift, AVC phase lead while walking) moved every threshold of this
+// experiment down. Measured in 0.4 N·s steps at the push time of the paper's figure: open loop survives 2.2 and
+// falls at 2.6 N·s (calibrated joints before issue 13: survived 3.2, fell at 3.4); angular-velocity control and
+// both controllers survive 1.8 and fall at 2.2 N·s (before: survived 3.0). The push envelope
+// (tools/experiments/results/envelope.md) shows where: the pushes toward the swing side lost 0.7–1.1 N·s, those
+// toward the support side kept theirs. Pinned as measured; recovering it on the field walk is issue 14's work.
+TEST_CASE(open_loop_survives_2_2_and_falls_at_2_6) {
+  const PushWalkMetrics ok = run(BalanceMode::Open, 2.2);
+  CHECK(!ok.fell);
+  CHECK(ok.delays.empty());
+  CHECK_GT(ok.pace_recovery_time_s, 0.0);
+  const PushWalkMetrics m = run(BalanceMode::Open, 2.6);
   CHECK(m.fell);
   CHECK(m.delays.empty());
   CHECK_GT(m.fall_time_s, 2.6);
 }
 
 TEST_CASE(step_timing_alone_falls) {
-  const PushWalkMetrics m = run(BalanceMode::StepTiming);
+  const PushWalkMetrics m = run(BalanceMode::StepTiming, 1.8);
   CHECK(m.fell);  // paper: timing control alone is worse than open loop
   CHECK(!m.delays.empty());
-  if (!m.delays.empty()) {
-    CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
-    CHECK_NEAR(m.delays[0].time_s, 2.61, 0.025);
+  if (!m.delays.empty()) CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
+}
+
+TEST_CASE(angular_velocity_control_and_both_survive_1_8_and_fall_at_2_2) {
+  for (BalanceMode b : {BalanceMode::AngularVelocity, BalanceMode::Both}) {
+    const PushWalkMetrics m = run(b, 1.8);
+    CHECK(!m.fell);
+    CHECK_GT(m.pace_recovery_time_s, 0.0);
+    CHECK(run(b, 2.2).fell);
   }
-}
-
-TEST_CASE(angular_velocity_control_survives) {
-  const PushWalkMetrics m = run(BalanceMode::AngularVelocity);
-  CHECK(!m.fell);
-  CHECK(m.delays.empty());
-  CHECK_GT(m.pace_recovery_time_s, 0.75);  // slower than the target for both (measured 2.24 s)
-}
-
-TEST_CASE(both_controllers_survive) {
-  const PushWalkMetrics m = run(BalanceMode::Both);
-  CHECK(!m.fell);
+  // Both: the step-timing rule acts on the push (edge-bound delays) and the pace comes back.
+  const PushWalkMetrics m = run(BalanceMode::Both, 1.8);
   CHECK(!m.delays.empty());
-  if (!m.delays.empty()) {
-    CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
-    CHECK_NEAR(m.delays[0].time_s, 2.61, 0.025);
-    CHECK_EQ(m.delays[0].cycles, 50);  // the 0.5 s cap of one step
-  }
-  // Calibrated joints (issue 12): the robot stays up but the pace never comes back — the step-timing rule
-  // keeps delaying steps to the end (27 delays in 7 s; rigid servos: pace back after 2.57 s, ≤ 4 delays).
-  // Pinned as measured, a finding for issue 14, which retunes the controllers on this model.
-  CHECK_EQ(m.pace_recovery_time_s, -1.0);
-  CHECK_GT(m.delays.size(), std::size_t{10});
-}
-
-TEST_CASE(the_controllers_cost_impulse_on_the_calibrated_joints) {
-  // Finding (issue 12), pinned as measured: tuned on the rigid servos, angular-velocity control (alone or with
-  // step timing) topples the calibrated robot at 3.2 N·s, which open loop survives. Issue 14's target.
-  CHECK(run(BalanceMode::AngularVelocity, 3.2).fell);
-  CHECK(run(BalanceMode::Both, 3.2).fell);
+  if (!m.delays.empty()) CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
 }
 
 NAOWALK_TEST_MAIN()
