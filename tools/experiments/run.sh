@@ -2,7 +2,8 @@
 # Regenerate every number and figure of tools/experiments/experiments.md (issue 6) in one command:
 #   tools/experiments/run.sh [build-dir]        (default: build)
 # Builds naowalk-sim, runs the joint identification (joint-response) and the CoM phase comparison (com-phase.sh),
-# tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations),
+# tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations), the speed sweep (open, both) and
+# a 30 s forward walk at 0.3 m/s (issue 13),
 # the push envelope (push-sweep) and the model sensitivity (model-sensitivity over the variants of
 # tools/experiments/model-variants.ini), each a sweep on all cores, copies the metrics and the figures next to
 # the document (tools/experiments/results/, tools/experiments/figures/), and renders the frame sheets and videos
@@ -21,6 +22,10 @@ trap 'rm -rf "$out"' EXIT
 "$sim" --scenario push-sweep --out "$out"/push-sweep
 "$sim" --scenario model-sensitivity --out "$out"/model-sensitivity >/dev/null
 "$sim" --scenario joint-response --out "$out"/joint-response >/dev/null
+# The field walk (issue 13): the speed sweep (open and both) and 30 s forward at 0.3 m/s.
+"$sim" --scenario speed-sweep --balance open --out "$out"/speeds-open >/dev/null
+"$sim" --scenario speed-sweep --balance both --out "$out"/speeds-both >/dev/null
+"$sim" --scenario tools/sim/scenarios/forward-0.3.json --no-figures --out "$out"/forward >/dev/null
 res=tools/experiments/results
 fig=tools/experiments/figures
 mkdir -p "$res" "$fig"
@@ -34,6 +39,15 @@ cp "$out"/tilt-release/metrics.json "$res"/tilt-release.json
 cp "$out"/push-walk-on-spot/metrics.json "$res"/push-walk-on-spot.json
 cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
 cp "$out"/model-sensitivity/model-sensitivity.md "$res"/
+for c in open both; do
+  cp "$out"/speeds-$c/speeds.md "$res"/speeds-$c.md
+  cp "$out"/speeds-$c/speeds.json "$res"/speeds-$c.json
+  if [ -f "$out/speeds-$c/speeds.png" ]; then cp "$out/speeds-$c/speeds.png" "$fig"/speeds-$c.png; fi
+done
+cp "$out"/forward/metrics.json "$res"/forward-0.3.json
+if command -v gnuplot >/dev/null; then
+  gnuplot -e "csv='$out/forward/trace.csv'; png='$fig/forward_walk.png'; v=0.3; t0=10; t1=13" tools/experiments/forward_walk.gp
+fi
 for f in tilt-release/roll_rate push-walk-on-spot/com_lateral push-walk-on-spot/step_timing push-sweep/envelope; do
   if [ -f "$out/$f.png" ]; then cp "$out/$f.png" "$fig/$(echo "$f" | tr / _).png"; fi
 done

@@ -219,6 +219,7 @@ struct TraceRow {
   std::array<double, 2> sole_clearance{};             ///< m, lowest sole corner above the floor, left/right
   Eigen::Vector2d com_measured = Eigen::Vector2d::Zero();  ///< m, the engine's measured CoM (odometry frame)
   double com_measured_vy = 0.0;                        ///< m/s, its lateral velocity (support ground frame)
+  double sagittal_ankle = 0.0;                         ///< rad, the sagittal gyro balance's support-ankle offset
   std::array<double, 2> foot_force{};                 ///< N, ground truth
   int support = -1;                ///< engine: 0 left, 1 right, 2 double; −1 no telemetry
   double time_to_exchange = 0.0;   ///< s, engine (Δt_sch)
@@ -300,7 +301,11 @@ RunResult runScenario(const Scenario& s, const RunOptions& options);
 /// zmp_x/y, com_cmd_x/y, zmp_ref_x/y, torso_roll, torso_pitch, torso_x, torso_y, torso_yaw (TraceRow::torso: the
 /// ground-truth torso pose in the odometry frame at t = 0, m and rad, yaw unwrapped), roll_rate, gyro_x,
 /// sole_roll_l/r, force_l/r, support, time_to_exchange, dt_s_min, delay, delay_reason, step_stretch, sole_angle,
-/// avc_offset, exchange, push_force, module_state, telemetry, fallen, then q_<joint> for the 25 joints (LoLA order).
+/// avc_offset, exchange, push_force, module_state, telemetry, fallen, then q_<joint> for the 25 joints (LoLA order),
+/// then (issue 13) sole_l_x/y, sole_r_x/y (ground-truth sole frames, world), clearance_l/r (lowest corner of each
+/// sole box above the floor, ≈ −1 mm when loaded: contact penetration), com_meas_x/y (the engine's measured CoM,
+/// odometry frame), com_meas_vy (its lateral velocity, support frame) and sagittal_ankle (rad, the sagittal gyro
+/// balance's support-ankle offset).
 void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
 /// realtime_factor, missed_answers; plus the scenario metrics, see writeMetricsJson in scenario_outputs.cpp).
