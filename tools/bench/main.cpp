@@ -31,13 +31,15 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-/// The request for cycle k: 5 s blocks of walking on the spot, forward, turning, sideways, standing.
+/// The request for cycle k: 5 s blocks of walking on the spot, forward at full speed, forward while turning,
+/// turning at full speed, sideways at full speed, standing (the field walk's speed box, issue 13).
 naowalk::WalkRequest requestAt(long k) {
-  switch ((k / 500) % 5) {
+  switch ((k / 500) % 6) {
     case 0: return naowalk::WalkRequest::walkOnSpot();
-    case 1: return naowalk::WalkRequest::velocity(0.15, 0.0, 0.0);
-    case 2: return naowalk::WalkRequest::velocity(0.05, 0.0, 0.4);
-    case 3: return naowalk::WalkRequest::velocity(0.0, 0.08, 0.0);
+    case 1: return naowalk::WalkRequest::velocity(0.3, 0.0, 0.0);
+    case 2: return naowalk::WalkRequest::velocity(0.2, 0.0, 1.0);
+    case 3: return naowalk::WalkRequest::velocity(0.0, 0.0, 2.0);
+    case 4: return naowalk::WalkRequest::velocity(0.0, 0.2, 0.0);
     default: return naowalk::WalkRequest::stand();
   }
 }

@@ -7,7 +7,8 @@
 # the push envelope (push-sweep) and the model sensitivity (model-sensitivity over the variants of
 # tools/experiments/model-variants.ini), each a sweep on all cores, copies the metrics and the figures next to
 # the document (tools/experiments/results/, tools/experiments/figures/), and renders the frame sheets and videos
-# (film.sh, ~1 min). About 5 min on 2 cores.
+# (film.sh, ~1 min), and the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh). About 15 min
+# on 2 cores.
 # Across machines: run the sweeps with --shard K/N and merge them (README "Sweeps on many machines").
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -35,6 +36,9 @@ for g in hip_yaw_pitch hip_roll hip_pitch knee_pitch ankle_pitch ankle_roll; do
   if [ -f "$out/joint-response/joint-response_$g.png" ]; then cp "$out/joint-response/joint-response_$g.png" "$fig"/; fi
 done
 tools/experiments/com-phase.sh "$build"
+# The field walk's on/off table and its robustness over the model variants (issue 13, ~4 + ~6 min).
+tools/experiments/field-walk-ablation.sh "$build" > "$res"/field-walk-ablation.md
+tools/experiments/field-walk-variants.sh "$build" > "$res"/field-walk-variants.md
 cp "$out"/tilt-release/metrics.json "$res"/tilt-release.json
 cp "$out"/push-walk-on-spot/metrics.json "$res"/push-walk-on-spot.json
 cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
