@@ -238,11 +238,14 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
   std::uint64_t sent = 0;
   // Lock-step and in-process: wait until the module has published the status of the cycle it just
   // answered (it publishes right after its write), so what the trace shows does not depend on thread timing.
+  // Every answer the device received is one module cycle: a duplicated packet is two cycles of one exchange
+  // (counting exchanges alone let the final status miss the last cycle under load: log 475, status 474 cycles).
   auto syncStatus = [&]() -> module::ModuleStatus {
     module::ModuleStatus st = mod->status();
     if (!opt.lock_step) return st;
+    const std::uint64_t cycles = std::max(sent, server->answers() + server->staleAnswers());
     const double until = module::steadySeconds() + kPatience;
-    while (st.cycles < sent && module::steadySeconds() < until) {
+    while (st.cycles < cycles && module::steadySeconds() < until) {
       std::this_thread::yield();
       st = mod->status();
     }
