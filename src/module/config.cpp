@@ -104,6 +104,8 @@ void applyConfigText(const std::string& ini_text, ModuleConfig& config, const st
           found = true;
           if (!parseBalanceMode(value.c_str(), c.engine.balance))
             error = "must be open, avc, timing or both, not '" + value + "'";
+          else
+            c.balance_set = true;
         } else {
           found = setByName([&](auto&& f) { visitParameters(c.engine, f); }, key, value, error);
         }

@@ -34,6 +34,11 @@ TEST_CASE(values_land_in_the_named_fields) {
   CHECK_EQ(c.engine.mpc.horizon, 120);
   CHECK_EQ(c.engine.mpc.r_over_q, 1e-6);
   CHECK(c.engine.balance == BalanceMode::Both);
+  CHECK(c.balance_set);
+  ModuleConfig only_params;
+  applyConfigText("[engine]\nswing.step_height = 0.01\n", only_params, "t");
+  CHECK(!only_params.balance_set);  // naowalk-sim keeps the scenario's configuration then
+  CHECK(only_params.engine.balance == WalkingEngine::Parameters{}.balance);
   CHECK_EQ(c.module.ramp_time, 0.5);
   CHECK(!c.module.start_awake);
   CHECK_EQ(c.module.fall_cycles, 7);

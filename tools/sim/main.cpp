@@ -331,7 +331,9 @@ int main(int argc, char** argv) {
       const module::ModuleConfig cfg = module::loadConfigFile(vm["config"].as<std::string>());
       opt.engine = cfg.engine;
       opt.module = cfg.module;
-      sc.balance = cfg.engine.balance;
+      // The scenario names its configuration; a config file overrides it only where it says `balance` (a file
+      // of engine parameters alone made a `both` scenario run open loop), and --balance overrides both.
+      if (cfg.balance_set) sc.balance = cfg.engine.balance;
     }
     if (vm.count("physics-dt")) opt.sim.physics_dt = vm["physics-dt"].as<double>();
     if (vm.count("period")) opt.sim.control_period = vm["period"].as<double>();

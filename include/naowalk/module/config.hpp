@@ -40,6 +40,9 @@ struct ModuleConfig {
   std::string control_path;             ///< [run] control (UNIX socket; empty: none)
   int control_port = 0;                 ///< [run] control_port (TCP on 127.0.0.1; 0: none)
   std::string log_path;                 ///< [run] log (empty: no log)
+  /// [engine] balance was given in the text (a tool whose own input also names a configuration, such as a
+  /// naowalk-sim scenario, lets the file override it only then).
+  bool balance_set = false;
 };
 
 /// Parse INI text on top of `config` (keys not in the text keep their values). Throws
