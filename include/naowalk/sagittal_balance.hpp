@@ -8,7 +8,7 @@
 // ankle presses the toes down, which moves the centre of pressure forward and the reaction pitches the
 // body back; the hips add the same in the opposite sense, straightening the torso.
 //
-//   ω_f     = low-pass(ω_y − ω_ref),  τ = gyro_time_constant          (ω_y: bias-corrected torso pitch rate)
+//   ω_f     = low-pass(ω_y),  τ = gyro_time_constant                 (ω_y: bias-corrected torso pitch rate)
 //   e       = pitch − pitch_ref                                       (measured minus commanded torso pitch)
 //   ankle   = clamp(ankle_gain · ω_f + ankle_angle_gain · e, ±max_offset)   added to the support AnklePitch
 //   hip     = clamp(hip_gain · ω_f, ±max_offset)                             added to the support HipPitch

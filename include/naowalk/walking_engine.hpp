@@ -219,7 +219,7 @@ class WalkingEngine {
   // Odometry: the measured heading (gyro), the commanded headings of the last lag cycles (the gyro shows the
   // command lag_cycles later), the previous commanded torso position.
   double measured_heading_ = 0.0;
-  std::array<double, 33> commanded_heading_{};
+  std::array<double, StateEstimator::kMaxLag + 1> commanded_heading_{};  // lag_cycles ≤ kMaxLag (validated there)
   std::size_t heading_head_ = 0;
   Eigen::Vector2d last_torso_ = Eigen::Vector2d::Zero();
   Telemetry telemetry_;

@@ -364,14 +364,7 @@ void SimRobot::reset(const JointArray& pose_in, double initial_roll) {
   };
   setRoot(p_torso, q_torso);
 
-  // Corners of a sole box in world coordinates.
-  auto corners = [&](int foot, Eigen::Vector3d out[8]) {
-    const int g = sole_geom_[foot];
-    const Eigen::Isometry3d T = poseFrom(d->geom_xpos + 3 * g, d->geom_xmat + 9 * g);
-    const mjtNum* s = m->geom_size + 3 * g;
-    for (int k = 0; k < 8; ++k)
-      out[k] = T * Eigen::Vector3d((k & 1 ? 1 : -1) * s[0], (k & 2 ? 1 : -1) * s[1], (k & 4 ? 1 : -1) * s[2]);
-  };
+  auto corners = [this](int foot, Eigen::Vector3d out[8]) { soleCorners(foot, out); };
   // Centre the feet on the world origin.
   const Eigen::Vector3d mid = 0.5 * (Eigen::Vector3d(d->site_xpos + 3 * sole_site_[0]) +
                                      Eigen::Vector3d(d->site_xpos + 3 * sole_site_[1]));
@@ -676,6 +669,15 @@ void SimRobot::sample(RawSensors& s) noexcept {
   }
 }
 
+void SimRobot::soleCorners(int foot, Eigen::Vector3d out[8]) const noexcept {
+  const mjData* d = data_;
+  const int g = sole_geom_[foot];
+  const Eigen::Isometry3d T = poseFrom(d->geom_xpos + 3 * g, d->geom_xmat + 9 * g);
+  const mjtNum* s = model_->geom_size + 3 * g;
+  for (int k = 0; k < 8; ++k)
+    out[k] = T * Eigen::Vector3d((k & 1 ? 1 : -1) * s[0], (k & 2 ? 1 : -1) * s[1], (k & 4 ? 1 : -1) * s[2]);
+}
+
 bool SimRobot::nonSoleFloorContact() const noexcept {
   const mjData* d = data_;
   for (int i = 0; i < d->ncon; ++i) {
@@ -709,13 +711,10 @@ GroundTruth SimRobot::truth() const noexcept {
     const Eigen::Matrix3d& R = t.sole[f].linear();
     t.sole_roll[f] = std::atan2(R(2, 1), R(2, 2));
     t.sole_pitch[f] = std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2)));
-    const int g = sole_geom_[f];
-    const Eigen::Isometry3d G = poseFrom(d->geom_xpos + 3 * g, d->geom_xmat + 9 * g);
-    const mjtNum* s = m->geom_size + 3 * g;
+    Eigen::Vector3d c[8];
+    soleCorners(f, c);
     double lowest = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 8; ++k)
-      lowest = std::min(lowest, (G * Eigen::Vector3d((k & 1 ? 1 : -1) * s[0], (k & 2 ? 1 : -1) * s[1],
-                                                     (k & 4 ? 1 : -1) * s[2])).z());
+    for (const Eigen::Vector3d& p : c) lowest = std::min(lowest, p.z());
     t.sole_clearance[f] = lowest;
   }
   double fz_total = 0.0;

@@ -212,6 +212,8 @@ class SimRobot {
   void sample(RawSensors& out) noexcept;
   void footForces(int foot, double& normal, Eigen::Vector2d& cop_local) const noexcept;
   bool nonSoleFloorContact() const noexcept;
+  /// The 8 corners of a sole box in world coordinates (at the current kinematics).
+  void soleCorners(int foot, Eigen::Vector3d out[8]) const noexcept;
   void updateFallen() noexcept;
   double gauss(double sd) noexcept;
 
