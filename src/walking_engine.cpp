@@ -50,8 +50,6 @@ StepTimingController::Parameters timingParameters(const WalkingEngine::Parameter
   return t;
 }
 
-bool usesAvc(BalanceMode m) { return m == BalanceMode::AngularVelocity || m == BalanceMode::Both; }
-bool usesTiming(BalanceMode m) { return m == BalanceMode::StepTiming || m == BalanceMode::Both; }
 
 const WalkingEngine::Parameters& validated(const WalkingEngine::Parameters& p) {
   require(finite(p.cycle_time) && p.cycle_time > 0.0 && p.cycle_time <= 0.1,
@@ -94,14 +92,14 @@ const char* balanceModeName(BalanceMode m) {
     case BalanceMode::AngularVelocity: return "avc";
     case BalanceMode::StepTiming: return "timing";
     case BalanceMode::Both: return "both";
+    case BalanceMode::Full: return "full";
   }
   return "?";
 }
 
 bool parseBalanceMode(const char* text, BalanceMode& out) {
   if (!text) return false;
-  for (BalanceMode m : {BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
-                        BalanceMode::Both}) {
+  for (BalanceMode m : kBalanceModes) {
     if (std::strcmp(text, balanceModeName(m)) == 0) {
       out = m;
       return true;
@@ -323,7 +321,7 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
     d.reason = DelayReason::None;
   }
   telemetry_.timing = d;
-  telemetry_.timing_active = usesTiming(balance_) && !calibrating;
+  telemetry_.timing_active = usesStepTiming(balance_) && !calibrating;
   if (telemetry_.timing_active && d.delay > 0.0) planner_.stretchCurrentStep(t, d.delay);
 }
 
@@ -420,7 +418,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   //    The controller works on the support foot's lateral axis n = (−sin ψ, cos ψ) (its sole angle is a roll of
   //    that foot): after a turn the odometry y axis is no longer the robot's lateral direction, and an offset
   //    along it pushed a turned robot forward or backward (it fell turning at 1 rad/s with the controller on).
-  const bool avc_on = usesAvc(balance_);
+  const bool avc_on = usesAngularVelocityControl(balance_);
   const Pose2& support_pose = side == Side::Left ? now.left : now.right;
   const Eigen::Vector2d n(-std::sin(support_pose.theta), std::cos(support_pose.theta));
   const double support_lat = n.x() * support_pose.x + n.y() * support_pose.y;

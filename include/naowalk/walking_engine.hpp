@@ -32,11 +32,24 @@
 
 namespace naowalk {
 
-/// The four configurations the paper compares (§5), switchable at run time.
-enum class BalanceMode : std::uint8_t { Open = 0, AngularVelocity = 1, StepTiming = 2, Both = 3 };
+/// The four configurations the paper compares (§5), and `Full`: both of the paper's controllers plus the
+/// step location control (step_location_controller.hpp, beyond the paper). Switchable at run time.
+enum class BalanceMode : std::uint8_t { Open = 0, AngularVelocity = 1, StepTiming = 2, Both = 3, Full = 4 };
+/// Every configuration, in the order above (sweeps and tables iterate this).
+inline constexpr std::array<BalanceMode, 5> kBalanceModes{BalanceMode::Open, BalanceMode::AngularVelocity,
+                                                          BalanceMode::StepTiming, BalanceMode::Both,
+                                                          BalanceMode::Full};
 const char* balanceModeName(BalanceMode m);
-/// Parse "open", "avc", "timing", "both"; returns false (and leaves `out`) on anything else.
+/// Parse "open", "avc", "timing", "both", "full"; returns false (and leaves `out`) on anything else.
 bool parseBalanceMode(const char* text, BalanceMode& out);
+/// Which controllers a configuration switches on.
+constexpr bool usesAngularVelocityControl(BalanceMode m) {
+  return m == BalanceMode::AngularVelocity || m == BalanceMode::Both || m == BalanceMode::Full;
+}
+constexpr bool usesStepTiming(BalanceMode m) {
+  return m == BalanceMode::StepTiming || m == BalanceMode::Both || m == BalanceMode::Full;
+}
+constexpr bool usesStepLocation(BalanceMode m) { return m == BalanceMode::Full; }
 
 /// Everything the engine computed in one cycle (plain data, for logs, plots and replay).
 struct Telemetry {

@@ -103,7 +103,7 @@ void applyConfigText(const std::string& ini_text, ModuleConfig& config, const st
         if (key == "balance") {
           found = true;
           if (!parseBalanceMode(value.c_str(), c.engine.balance))
-            error = "must be open, avc, timing or both, not '" + value + "'";
+            error = "must be open, avc, timing, both or full, not '" + value + "'";
           else
             c.balance_set = true;
         } else {
@@ -157,7 +157,7 @@ std::string configToIni(const ModuleConfig& config) {
   };
   os << "[engine]\n";
   visitParameters(c.engine, line);
-  os << "; balance configuration: open | avc | timing | both\nbalance = " << balanceModeName(c.engine.balance)
+  os << "; balance configuration: open | avc | timing | both | full\nbalance = " << balanceModeName(c.engine.balance)
      << "\n\n[module]\n";
   visitModuleParameters(c.module, line);
   os << "\n[control]\n";

@@ -56,7 +56,7 @@ bool parseNumber(const std::string& s, double& v) {
 
 const char* kHelp =
     "commands: wakeUp | rest | moveInit | moveToward X Y T | move VX VY VT | walkOnSpot | stopMove | "
-    "moveIsActive | getRobotPosition | config balance open|avc|timing|both | config rebuild_gains 1 | "
+    "moveIsActive | getRobotPosition | config balance open|avc|timing|both|full | config rebuild_gains 1 | "
     "config NAME VALUE | status | help";
 
 std::string okOrFull(bool ok) { return ok ? "ok" : "error: mailbox full, try again"; }
@@ -104,7 +104,7 @@ std::string executeControlLine(LocomotionModule& m, const std::string& line) {
       const std::string& value = w[2];
       if (key == "balance") {
         BalanceMode b;
-        if (!parseBalanceMode(value.c_str(), b)) return "error: balance must be open, avc, timing or both";
+        if (!parseBalanceMode(value.c_str(), b)) return "error: balance must be open, avc, timing, both or full";
         return okOrFull(m.setBalanceMode(b));
       }
       if (key == "rebuild_gains") {

@@ -242,7 +242,7 @@ std::string controlLineFor(const ModuleCommand& c) {
       return buf;
     case ApiCall::Balance: {
       const int m = static_cast<int>(c.a);
-      if (m < 0 || m > 3) return "";
+      if (m < 0 || m >= static_cast<int>(kBalanceModes.size())) return "";
       return std::string("config balance ") + balanceModeName(static_cast<BalanceMode>(m));
     }
     case ApiCall::None: break;

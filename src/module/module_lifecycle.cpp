@@ -143,7 +143,7 @@ void LocomotionModule::Impl::apply(const ModuleCommand& c) noexcept {
     case ApiCall::StopMove: request = WalkRequest::stand(); break;
     case ApiCall::Balance: {
       const int m = static_cast<int>(c.a);
-      if (m >= 0 && m <= 3) {
+      if (m >= 0 && m < static_cast<int>(kBalanceModes.size())) {
         balance = static_cast<BalanceMode>(m);
         engine->setBalanceMode(balance);
       }

@@ -156,7 +156,7 @@ struct EnvelopeOptions {
 };
 
 struct EnvelopeCell {
-  std::string configuration;  ///< fixed | open | avc | timing | both
+  std::string configuration;  ///< fixed | open | avc | timing | both | full
   std::string direction;      ///< support | swing
   double phase_s = 0.0;
   double max_impulse_ns = 0.0;  ///< largest impulse survived (lower bisection bound)
@@ -174,7 +174,7 @@ struct Envelope {
 
 /// One cell of the envelope.
 struct EnvelopeTask {
-  std::string configuration;  ///< fixed | open | avc | timing | both
+  std::string configuration;  ///< fixed | open | avc | timing | both | full
   LoopPush::Direction direction;
   double phase;
 };

@@ -70,15 +70,7 @@ WalkRequest directionRequest(WalkDirection d, double v) {
   return WalkRequest::stand();
 }
 
-std::vector<BalanceMode> allBalanceModes() {
-  std::vector<BalanceMode> modes;
-  for (int i = 0; i <= UINT8_MAX; ++i) {
-    const auto m = static_cast<BalanceMode>(i);
-    BalanceMode back = m;
-    if (parseBalanceMode(balanceModeName(m), back) && back == m) modes.push_back(m);
-  }
-  return modes;
-}
+std::vector<BalanceMode> allBalanceModes() { return {kBalanceModes.begin(), kBalanceModes.end()}; }
 
 void validate(const SpeedSweepOptions& o) {
   auto need = [](bool ok, const std::string& what) {

@@ -84,7 +84,7 @@ TEST_CASE(errors_name_section_key_and_value) {
   CHECK_THROWS_WITH(applyConfigText("[engine]\nmpc.horizon = 100.5\n", c), std::invalid_argument,
                     "[engine] mpc.horizon: not an integer");
   CHECK_THROWS_WITH(applyConfigText("[engine]\nbalance = fast\n", c), std::invalid_argument,
-                    "must be open, avc, timing or both");
+                    "must be open, avc, timing, both or full");
   CHECK_THROWS_WITH(applyConfigText("[module]\nstart_awake = maybe\n", c), std::invalid_argument, "not a boolean");
   CHECK_THROWS_WITH(applyConfigText("[motion]\nx = 1\n", c), std::invalid_argument, "unknown section [motion]");
   CHECK_THROWS_WITH(applyConfigText("[run]\ncontrol_port = 70000\n", c), std::invalid_argument, "[0, 65535]");

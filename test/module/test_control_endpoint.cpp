@@ -125,7 +125,7 @@ TEST_CASE(unknown_and_malformed_lines_are_rejected) {
   err("moveToward nan 0 0", "not a finite number: nan");
   err("move 1e999 0 0", "not a finite number");
   err("move 0.1 0 0.2rad", "0.2rad");
-  err("config balance sideways", "open, avc, timing or both");
+  err("config balance sideways", "open, avc, timing, both or full");
   err("config balance", "usage: config KEY VALUE");
   err("config rebuild_gains 1", "no packet period measured yet");
   err("config rebuild_gains yes", "usage");

@@ -2,7 +2,7 @@
 // scenario (walk requests, pushes, initial tilt, balance configuration) and writing metrics, trace and figures.
 //
 //   naowalk-sim --scenario NAME|FILE [--config FILE] [--out DIR] [--seed N] [--external]
-//               [--balance open|avc|timing|both] [--seconds S] [--push-impulse NS] [--push-time T]
+//               [--balance open|avc|timing|both|full] [--seconds S] [--push-impulse NS] [--push-time T]
 //               [--push-phase S] [--push-direction left|support|swing] [--tilt RAD]
 //               [--physics-dt 0.001] [--period 0.01] [--realtime] [--no-figures]
 //               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
       ("external", "serve a separately started naowalk-module instead of starting one in-process")
       ("device", po::value<std::string>(), "device socket path (default: private path; --external: /tmp/robocup)")
       ("control", po::value<std::string>(), "--external: the module's control socket, for the scenario's walk requests")
-      ("balance", po::value<std::string>(), "open | avc | timing | both")
+      ("balance", po::value<std::string>(), "open | avc | timing | both | full")
       ("seconds", po::value<double>(), "scenario duration [s]")
       ("push-impulse", po::value<double>(), "lateral push impulse [N s] (+ = toward the robot's left; 0 = no push)")
       ("push-time", po::value<double>(), "push start [s] (with --push-phase: earliest support exchange)")
@@ -276,7 +276,7 @@ int main(int argc, char** argv) {
       if (vm.count("config")) x.engine = module::loadConfigFile(vm["config"].as<std::string>()).engine;
       if (vm.count("balance")) {
         const std::string b = vm["balance"].as<std::string>();
-        if (!parseBalanceMode(b.c_str(), x.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both");
+        if (!parseBalanceMode(b.c_str(), x.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both|full");
         x.has_balance = true;
       }
       if (vm.count("tilt")) x.tilt = vm["tilt"].as<double>();
@@ -353,7 +353,7 @@ int main(int argc, char** argv) {
 
     if (vm.count("balance")) {
       const std::string b = vm["balance"].as<std::string>();
-      if (!parseBalanceMode(b.c_str(), sc.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both");
+      if (!parseBalanceMode(b.c_str(), sc.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both|full");
     }
     const bool soak = name == "soak";
     if (soak || name == "random-walk") {

@@ -31,7 +31,7 @@
 //   {                                                 [scenario]
 //     "name": "my-push", "description": "...",          name = my-push
 //     "controller": "module",      // module | fixed    controller = module
-//     "balance": "both",           // open|avc|timing|both   balance = both
+//     "balance": "both",           // open|avc|timing|both|full   balance = both
 //     "seconds": 6, "initial_roll": 0.0,                seconds = 6
 //     "stop_after_fall": 1.0,                           [event.1]
 //     "events": [ {"time": 0, "action": "walk-on-spot"},   time = 0
