@@ -116,6 +116,7 @@ void FootstepPlanner::reset(double t, const Pose2& left, const Pose2& right) noe
   s.left = ok ? left : Pose2{0.0, 0.5 * p_.foot_separation, 0.0};
   s.right = ok ? right : Pose2{0.0, -0.5 * p_.foot_separation, 0.0};
   s.swing_target = s.right;
+  s.planned_target = s.swing_target;
   s.t_begin = std::isfinite(t) ? t : 0.0;
   s.t_end = kInf;
   s.double_support = 0.0;  // no previous step: the ZMP starts at the midpoint
@@ -250,6 +251,7 @@ Step FootstepPlanner::nextStep(const Step& last) const noexcept {
     // Stop: feet already parallel at nominal separation → open-ended standing.
     n.support = Support::Double;
     n.swing_target = n.right;
+    n.planned_target = n.swing_target;
     n.t_end = kInf;
     n.double_support = p_.stand_transfer;
     return n;
@@ -271,6 +273,7 @@ Step FootstepPlanner::nextStep(const Step& last) const noexcept {
                                                                                            speed.theta)))
                             : Pose2{0.0, sign(swing) * p_.foot_separation, 0.0};  // closing step of a stop
   n.swing_target = support_pose.compose(rel);
+  n.planned_target = n.swing_target;
   n.t_end = n.t_begin + p_.step_duration;
   n.double_support = p_.double_support_share * p_.step_duration;
   n.stretch = 0.0;
@@ -341,6 +344,23 @@ Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) co
   }
   if (clipped) *clipped = changed;
   return Pose2{x, sg * y, sg * th};
+}
+
+Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, bool* clipped) noexcept {
+  if (clipped) *clipped = false;
+  if (!std::isfinite(t_now) || !correction.allFinite() || plan_.empty()) return Pose2{};
+  const std::size_t i = plan_.indexAt(t_now);
+  Step& s = plan_.at(i);
+  if (s.support == Support::Double || std::isinf(s.t_end)) return Pose2{};
+  const Pose2 support = s.supportFoot();
+  Pose2 rel = support.relative(s.planned_target);
+  rel.x += correction.x();
+  rel.y += correction.y();
+  rel = limitStep(s.swingSide(), rel, clipped);
+  s.swing_target = support.compose(rel);
+  // Every later step starts from the moved foot: drop them, the next update() plans them again from it.
+  plan_.truncate(i + 1);
+  return rel;
 }
 
 void FootstepPlanner::stretchCurrentStep(double t_now, double extra) noexcept {

@@ -17,6 +17,13 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("WalkingEngine: " + what);
 }
 
+StepLocationController::Parameters locationParameters(const WalkingEngine::Parameters& p) {
+  StepLocationController::Parameters l = p.location;
+  l.com_height = p.com_height;
+  l.gravity = p.mpc.gravity;
+  return l;
+}
+
 bool finite(double v) { return std::isfinite(v); }
 
 PreviewMpc::Parameters mpcParameters(const WalkingEngine::Parameters& p) {
@@ -122,6 +129,7 @@ WalkingEngine::WalkingEngine(const Parameters& p)
       avc_(avcParameters(params_)),
       timing_(timingParameters(params_)),
       sagittal_(params_.sagittal),
+      location_(locationParameters(params_)),
       balance_(params_.balance),
       ref_x_(static_cast<std::size_t>(mpc_x_.horizon())),
       ref_y_(static_cast<std::size_t>(mpc_y_.horizon())) {
@@ -156,6 +164,7 @@ void WalkingEngine::reset() noexcept {
   estimator_.reset();
   avc_.reset(state_y_);
   sagittal_.reset();
+  location_.reset();
   calibrator_.reset();
   timing_.setTargetEnergy(calibrator_.target());
   calibrated_step_begin_ = -1.0;
@@ -295,11 +304,10 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   // is carried forward over that lag, on the same LIPM about the same pivot the rule itself uses (Eqs.
   // 12–14: y(t+L) = y cosh kL + ẏ/k sinh kL). Without it the 45 % rule and the edge bound judged a
   // ~50 ms old CoM and delayed almost every undisturbed step on the simulated robot.
-  const double lead = params_.lag_cycles * params_.cycle_time + params_.estimator.com_time_constant;
-  const double k = timing_.k();
-  const double ch = std::cosh(k * lead), sh = std::sinh(k * lead);
-  in.com_y = e.com.y() * ch + e.com_velocity.y() / k * sh;
-  in.com_vy = e.com.y() * k * sh + e.com_velocity.y() * ch;
+  Eigen::Vector2d com, com_v;
+  measuredComNow(com, com_v);
+  in.com_y = com.y();
+  in.com_vy = com_v.y();
   in.step_y = current.supportFoot().relative(current.swing_target).y;
   in.support = current.support == Support::Left ? Side::Left : Side::Right;
   in.time_to_exchange = to_switch;
@@ -323,6 +331,41 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   telemetry_.timing = d;
   telemetry_.timing_active = usesStepTiming(balance_) && !calibrating;
   if (telemetry_.timing_active && d.delay > 0.0) planner_.stretchCurrentStep(t, d.delay);
+}
+
+double WalkingEngine::planUntil(double t) const noexcept {
+  // The ZMP preview p_{k+1..k+N} samples the plan zmp.lead_time ahead of its own instants.
+  return t + static_cast<double>(ref_x_.size() + 1) * params_.cycle_time + params_.zmp.lead_time;
+}
+
+void WalkingEngine::measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& velocity) const noexcept {
+  const EstimatedState& e = telemetry_.estimate;
+  const double lag = params_.lag_cycles * params_.cycle_time + params_.estimator.com_time_constant;
+  for (int i = 0; i < 2; ++i) lipmPredict(e.com[i], e.com_velocity[i], timing_.k(), lag, position[i], velocity[i]);
+}
+
+void WalkingEngine::locateStep(const Step& current, double t) noexcept {
+  // Capture-point step location (step_location_controller.hpp), on the same clock as the timing rule: the
+  // error is carried to the jump of the ZMP reference, zmp.lead_time before the touchdown.
+  const bool single = current.support != Support::Double && !std::isinf(current.t_end);
+  StepLocationController::Input in;
+  in.cycle_time = params_.cycle_time;
+  in.step_begin = current.t_begin;
+  if (single) {
+    const Pose2 support = current.supportFoot();
+    measuredComNow(in.measured_com, in.measured_velocity);
+    in.commanded_com = support.toLocal(Eigen::Vector2d(state_x_.x(), state_y_.x()));
+    in.commanded_velocity = Eigen::Rotation2Dd(-support.theta) * Eigen::Vector2d(state_x_.y(), state_y_.y());
+    in.time_to_switch = current.t_end - params_.zmp.lead_time - t;
+    in.swing_side = current.swingSide();
+  }
+  in.active = single && usesStepLocation(balance_) && !telemetry_.estimate.anyFault();
+  telemetry_.location = location_.update(in);
+  if (single && telemetry_.location.changed) {
+    planner_.relocateCurrentStep(t, telemetry_.location.correction);
+    planner_.update(t, planUntil(t));
+  }
+  telemetry_.location_target = current.supportFoot().relative(current.swing_target);
 }
 
 void WalkingEngine::updateOdometry(const EstimatedState& est) noexcept {
@@ -397,7 +440,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
     telemetry_.request_rejected = report.rejected;
     last_request_ = request;
   }
-  planner_.update(t, t + static_cast<double>(N + 1) * T + params_.zmp.lead_time);
+  planner_.update(t, planUntil(t));
 
   // 2. State estimation from the measured joints and the IMU/FSRs (always: it is telemetry too).
   const Step& now = planner_.plan()[planner_.plan().indexAt(t)];
@@ -407,6 +450,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   // 3. Step-timing control (paper §4.2): may move this step's exchange, and with it every later step,
   //    one cycle later — before the ZMP preview is sampled, so the preview shifts too.
   timeExchange(now, t);
+  locateStep(now, t);
 
   // 4. ZMP reference p_{k+1} .. p_{k+N} (paper-notes.md §1: the column starts one sample ahead).
   zmp_.fill(planner_.plan(), t, T, N, ref_x_.data(), ref_y_.data());

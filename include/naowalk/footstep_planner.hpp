@@ -54,7 +54,7 @@
 //   * Stand while the start delay is running: the Double step becomes open-ended again (no step taken).
 //   * A request change takes effect at the next update(): every step that has not started
 //     (t_begin > t_now) is discarded and re-planned; started steps are never changed (except by
-//     stretchCurrentStep). An unchanged request (the engine may repeat it every cycle) costs nothing.
+//     stretchCurrentStep and relocateCurrentStep). An unchanged request (the engine may repeat it every cycle) costs nothing.
 //
 // Parameters (FootstepPlanner::Parameters; the constructor throws std::invalid_argument naming the field):
 // | name                 | unit | default | meaning                                                           |
@@ -96,6 +96,7 @@ struct Step {
   Support support = Support::Double;
   Pose2 left, right;          ///< both feet at t_begin, odometry frame (foot frame = ankle projection on the ground)
   Pose2 swing_target;         ///< swing foot pose at t_end (Double: equal to `right`, unused)
+  Pose2 planned_target;       ///< swing_target as planned, before relocateCurrentStep moved it
   double t_begin = 0.0;       ///< s, engine clock
   double t_end = 0.0;         ///< s; t_end − t_begin = nominal duration + stretch (Double: may be +∞)
   double double_support = 0.0;  ///< s of double support at the start of the step
@@ -214,6 +215,13 @@ class FootstepPlanner {
   /// Step-timing control: the step current at t_now ends `extra` s later (stretch += extra) and every later
   /// step shifts by `extra`. Only delays: extra ≤ 0, non-finite, or an open-ended step → no-op.
   void stretchCurrentStep(double t_now, double extra) noexcept;
+
+  /// Step location control (step_location_controller.hpp): the step current at t_now lands at its planned
+  /// target moved by `correction` (support-foot frame, m; replaces any earlier correction of this step),
+  /// clipped to the step box and the no-crossing rule (*clipped set when it had to be). Every later step is
+  /// dropped and re-planned from the moved foot at the next update(). Returns the target relative to the
+  /// support foot. Double support, an open-ended step or non-finite input → no-op (returns the zero pose).
+  Pose2 relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, bool* clipped = nullptr) noexcept;
 
   /// Clip a swing-foot pose `relative` to the support foot (support-foot frame) for a swing foot on
   /// `swing_side` to the step box and the no-crossing rule (widen first, then reduce the turn). Sets

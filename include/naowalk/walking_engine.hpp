@@ -19,6 +19,7 @@
 #include "naowalk/preview_mpc.hpp"
 #include "naowalk/sagittal_balance.hpp"
 #include "naowalk/state_estimator.hpp"
+#include "naowalk/step_location_controller.hpp"
 #include "naowalk/step_timing_controller.hpp"
 #include "naowalk/swing_foot_trajectory.hpp"
 #include "naowalk/types.hpp"
@@ -84,6 +85,8 @@ struct Telemetry {
   PhaseBoundReport commanded_bounds;  ///< the clamp of the commanded lateral state (Fig. 5)
   StepTimingDecision timing;        ///< Δt_sch, Δt_smin, Δt_s, E_sw, delay and its reason (Fig. 7)
   SagittalBalance::Output sagittal;  ///< the pitch gyro feedback at the support ankle and hip (not in the paper)
+  StepLocationController::Output location;  ///< capture-point error and the swing target's correction (`full`)
+  Pose2 location_target;            ///< the current step's swing target relative to its support foot, after it
   bool timing_active = false;       ///< the rule was evaluated this cycle (single support, mode on)
   double step_stretch = 0.0;        ///< s of delay added to the current step so far
   double target_energy = 0.0;       ///< E_t in use [m²/s²]
@@ -120,6 +123,7 @@ class WalkingEngine {
   /// | timing.* | | | StepTimingController::Parameters (com_height from above) |
   /// | calibration.* | | | TargetEnergyCalibrator::Parameters |
   /// | sagittal.* | | | SagittalBalance::Parameters (pitch gyro feedback at the support ankle and hip) |
+  /// | location.* | | | StepLocationController::Parameters (configuration `full`; com_height from above) |
   /// | target_energy_source | – | 2 | E_t of the step-timing rule: 0 = timing.target_energy as given, 1 = measured on |
   /// |  |  |  | the ideal cart-table gait at start-up, 2 = that, then re-measured on the robot's first nominal steps |
   struct Parameters {
@@ -155,8 +159,10 @@ class WalkingEngine {
     /// Sagittal gyro balance (sagittal_balance.hpp): part of the walk in every configuration, since the paper's
     /// four configurations differ in the lateral controllers only; `sagittal.enabled = false` switches it off.
     SagittalBalance::Parameters sagittal;
+    StepLocationController::Parameters location;
     int target_energy_source = 2;
-    BalanceMode balance = BalanceMode::Open;
+    /// `full` by default: a user who does not choose gets every balance controller (issue 14).
+    BalanceMode balance = BalanceMode::Full;
   };
 
   WalkingEngine();  ///< paper defaults
@@ -199,6 +205,14 @@ class WalkingEngine {
   Side estimate(const SensorFrame& sensors, const Step& current, double t, bool walking) noexcept;
   /// Step 3: the step-timing rule for the current step; may stretch it (planner_.stretchCurrentStep).
   void timeExchange(const Step& current, double t) noexcept;
+  /// Step 3b: step location control for the current step; may move its swing target
+  /// (planner_.relocateCurrentStep) and re-plan the steps after it.
+  void locateStep(const Step& current, double t) noexcept;
+  /// How far the plan must reach at time t (the end of the ZMP preview).
+  double planUntil(double t) const noexcept;
+  /// The estimator's measured CoM (support ground frame), carried forward over the measurement lag on the
+  /// LIPM about the support foot: position and velocity of the present, per axis.
+  void measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& velocity) const noexcept;
   /// E_t of the ideal cart-table gait walking on the spot (the fallback before online calibration).
   double modelTargetEnergy() const;
   /// The odometry of the cycle from the commanded torso pose and the measured yaw rate.
@@ -217,6 +231,7 @@ class WalkingEngine {
   StepTimingController timing_;
   TargetEnergyCalibrator calibrator_;
   SagittalBalance sagittal_;
+  StepLocationController location_;
   BalanceMode balance_;
 
   std::vector<double> ref_x_, ref_y_;  // the preview windows p_{k+1..k+N}, allocated once

@@ -72,6 +72,14 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("sagittal.gyro_time_constant", p.sagittal.gyro_time_constant, "s", "low-pass of the pitch rate");
   v("sagittal.max_offset", p.sagittal.max_offset, "rad", "limit of each sagittal offset");
   v("sagittal.enabled", p.sagittal.enabled, "-", "pitch gyro feedback at the support ankle and hip on/off");
+  v("location.gain", p.location.gain, "-", "share of the capture-point error at the switch moved into the step");
+  v("location.deadzone_sagittal", p.location.deadzone_sagittal, "m", "sagittal error below this moves nothing");
+  v("location.deadzone_lateral", p.location.deadzone_lateral, "m", "outward error below this moves nothing");
+  v("location.max_sagittal", p.location.max_sagittal, "m", "largest sagittal step correction");
+  v("location.max_outward", p.location.max_outward, "m", "largest outward step correction");
+  v("location.max_rate", p.location.max_rate, "m/s", "largest change of the correction per second");
+  v("location.window", p.location.window, "s", "act only this long before the switch of the pendulum origin");
+  v("location.after_switch", p.location.after_switch, "s", "keep acting this long after the switch");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");
 }

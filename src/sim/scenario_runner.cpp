@@ -442,6 +442,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       row.com_measured = tel.estimate.com_odometry;
       row.com_measured_vy = tel.estimate.com_velocity.y();
       row.sagittal_ankle = tel.sagittal.ankle;
+      row.location_error = tel.location.error;
+      row.location_correction = tel.location.correction;
       // A new step began: the time to the exchange jumps up (src/design.md step 3; walking only).
       exchange = std::isfinite(prev_tte) && tel.time_to_exchange < 1e3 && tel.time_to_exchange > prev_tte + 0.5 * T;
       prev_tte = tel.time_to_exchange;

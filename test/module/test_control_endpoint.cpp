@@ -133,7 +133,7 @@ TEST_CASE(unknown_and_malformed_lines_are_rejected) {
   err("config com_height tall", "not a finite number");
   // Nothing reached the cycle.
   f.cycles(1);
-  CHECK(f.m.status().balance == BalanceMode::Open);
+  CHECK(f.m.status().balance == BalanceMode::Full);  // the default: no rejected line changed it
   CHECK(f.m.status().state == ModuleState::Ramp);
 }
 

@@ -338,7 +338,7 @@ TEST_CASE(status_json_has_the_documented_fields) {
   CHECK(j.find("\"cycles\":3") != std::string::npos);
   CHECK(j.find("\"missed_deadlines\":0") != std::string::npos);
   CHECK(j.find("\"last_cycle_us\":") != std::string::npos);
-  CHECK(j.find("\"balance\":\"open\"") != std::string::npos);
+  CHECK(j.find("\"balance\":\"full\"") != std::string::npos);
   CHECK(j.find("\"odometry\":{\"x\":") != std::string::npos);
   CHECK_EQ(j.find('\n'), std::string::npos);
 }

@@ -6,7 +6,7 @@
 //   [engine]                 ; WalkingEngine::Parameters by dotted name
 //   cycle_time = 0.01
 //   mpc.r_over_q = 1e-7
-//   balance = open           ; open | avc | timing | both | full
+//   balance = full           ; open | avc | timing | both | full
 //   [module]                 ; LocomotionModule::Parameters
 //   ramp_time = 1.0
 //   [control]                ; ControlEndpoint::Parameters

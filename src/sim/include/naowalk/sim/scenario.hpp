@@ -116,7 +116,7 @@ struct Scenario {
   std::string name = "custom";
   std::string description;
   Controller controller = Controller::Module;
-  BalanceMode balance = BalanceMode::Open;
+  BalanceMode balance = BalanceMode::Full;  // every balance controller unless the scenario chooses (issue 14)
   double seconds = 6.0;          ///< s of scenario time
   double initial_roll = 0.0;     ///< rad; ≠ 0: released tilted on a sole edge (> 0 onto the right sole)
   double stop_after_fall = 1.0;  ///< s simulated after the fall before the run ends
@@ -220,6 +220,8 @@ struct TraceRow {
   Eigen::Vector2d com_measured = Eigen::Vector2d::Zero();  ///< m, the engine's measured CoM (odometry frame)
   double com_measured_vy = 0.0;                        ///< m/s, its lateral velocity (support ground frame)
   double sagittal_ankle = 0.0;                         ///< rad, the sagittal gyro balance's support-ankle offset
+  Eigen::Vector2d location_error = Eigen::Vector2d::Zero();       ///< m, step location: capture-point error at the switch
+  Eigen::Vector2d location_correction = Eigen::Vector2d::Zero();  ///< m, step location: the swing target's correction
   std::array<double, 2> foot_force{};                 ///< N, ground truth
   int support = -1;                ///< engine: 0 left, 1 right, 2 double; −1 no telemetry
   double time_to_exchange = 0.0;   ///< s, engine (Δt_sch)
@@ -305,7 +307,8 @@ RunResult runScenario(const Scenario& s, const RunOptions& options);
 /// then (issue 13) sole_l_x/y, sole_r_x/y (ground-truth sole frames, world), clearance_l/r (lowest corner of each
 /// sole box above the floor, ≈ −1 mm when loaded: contact penetration), com_meas_x/y (the engine's measured CoM,
 /// odometry frame), com_meas_vy (its lateral velocity, support frame) and sagittal_ankle (rad, the sagittal gyro
-/// balance's support-ankle offset).
+/// balance's support-ankle offset), then (issue 14) location_error_x/y (the step location controller's
+/// capture-point error at the switch, support-foot frame) and location_dx/dy (its correction of the swing target).
 void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
 /// realtime_factor, missed_answers; plus the scenario metrics, see writeMetricsJson in scenario_outputs.cpp).

@@ -1,0 +1,129 @@
+// naowalk — StepLocationController: the swing foot's target follows the measured capture point (beyond the
+// paper; paper-notes.md §5, the paper's future work).
+//
+// The divergent component of the LIPM about the support foot, ξ = c + ċ/ω (ω = √(g/h)), moves away from the
+// pivot as ξ(t + Δ) = ξ(t)·e^{ωΔ}. Between now and the exchange of the pendulum origin (the ZMP reference's
+// jump onto the swing foot, zmp.lead_time before the touchdown) nothing but the foot placement can change
+// where it ends up. A push shows as a gap between the measured and the commanded ξ; at the exchange that gap
+// has grown to
+//
+//   e = (ξ_measured − ξ_commanded)·e^{ω·Δt_switch}                  (support-foot frame, x forward, y left)
+//
+// and a foot moved by e puts the new pendulum origin where the commanded gait would have had it relative to
+// the CoM's divergent motion: the walk goes on from the displaced state instead of falling over it. The
+// correction applied to the planned swing target is
+//
+//   Δu = gain · deadzone(e)   per axis,   lateral: outward only,   |Δu| ≤ max_*,   rate ≤ max_rate
+//
+// then the planner clips the moved target to the step box and the no-crossing rule
+// (FootstepPlanner::relocateCurrentStep) and re-plans every later step from it, so the ZMP preview sees the
+// moved foot at once and a second step follows the first where one was not enough (the error persists into
+// the next step and is corrected there again).
+//
+// Why each part:
+// * Outward only: a push toward the support side would ask for a step across the support leg. There the
+//   step-timing rule (paper §4.2) delays the exchange instead; both work in the configuration `full`.
+// * Deadzone: the compliant robot's measured CoM runs ~90 ms behind its command even undisturbed (paper
+//   Fig. 8's phase lag), so e is never zero; inside the deadzone the planned steps are kept exactly, which
+//   keeps the undisturbed walk (speeds, odometry) that of `both`.
+// * Window: the controller acts only in the last `window` seconds before the switch. At the start of a step
+//   the measured CoM is still on its way back from the previous support foot (it runs ~90 ms behind its
+//   command on the compliant robot), and that lag, carried over the whole step by e^{ωΔt}, shows as an
+//   outward error of up to 0.08 m on every undisturbed step on the spot; 50 ms into the step it is inward
+//   (the measured CoM swings wider over the support foot than commanded) and the deadzone holds. A push early
+//   in the step is acted on once the window opens: its error persists and grows.
+// * Rate limit: the swing foot is commanded along a Bezier from its lift-off pose to the target
+//   (swing_foot_trajectory.hpp); a target that jumps makes the commanded foot jump by the same amount times
+//   the progress of the swing. max_rate bounds that to max_rate·T per cycle.
+// * Frozen after the exchange of the pendulum origin (Δt_switch ≤ 0): the ZMP reference is already on the
+//   swing foot there; moving it then shifts the reference under a foot that carries the robot.
+//
+// Inputs are expressed in the support-foot frame. The measured state is the estimator's, lagged by the
+// command→measurement delay; the caller carries it forward over that lag (lipmPredict) so that both states
+// describe the same instant.
+//
+// Parameters (StepLocationController::Parameters; the constructor throws std::invalid_argument naming the field):
+// | name              | unit | default | meaning                                                              |
+// |-------------------|------|---------|----------------------------------------------------------------------|
+// | com_height        | m    | 0.255   | h of the LIPM, ω = √(g/h) (the engine sets its own)                  |
+// | gravity           | m/s² | 9.81    | g                                                                    |
+// | gain              | –    | 0.5     | share of the predicted capture-point error moved into the footstep, [0, 2] |
+// | deadzone_sagittal | m    | 0.02    | |e_x| below this moves nothing; above, the excess counts, [0, 0.2]    |
+// | deadzone_lateral  | m    | 0.02    | the same for the outward e_y, [0, 0.2]                               |
+// | max_sagittal      | m    | 0.08    | largest |Δu_x|, [0, 0.2] (the step box limits the target further)    |
+// | max_outward       | m    | 0.10    | largest outward Δu_y, [0, 0.2]                                       |
+// | max_rate          | m/s  | 1.0     | largest change of Δu per second (per axis), (0, 10]                   |
+// | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
+#pragma once
+
+#include "naowalk/types.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace naowalk {
+
+/// The LIPM about the origin carried forward by dt: x(dt) = x cosh ωdt + ẋ/ω sinh ωdt and its derivative
+/// (paper Eqs. 12–14 use the same solution). Used to bring a lagged measurement to the present.
+inline void lipmPredict(double x, double v, double omega, double dt, double& x_out, double& v_out) noexcept {
+  const double ch = std::cosh(omega * dt), sh = std::sinh(omega * dt);
+  x_out = x * ch + v / omega * sh;
+  v_out = x * omega * sh + v * ch;
+}
+
+class StepLocationController {
+ public:
+  struct Parameters {
+    double com_height = 0.255;
+    double gravity = 9.81;
+    double gain = 0.5;
+    double deadzone_sagittal = 0.02;
+    double deadzone_lateral = 0.02;
+    double max_sagittal = 0.08;
+    double max_outward = 0.10;
+    double max_rate = 1.0;
+    double window = 0.16;
+    double after_switch = 0.0;
+  };
+
+  struct Input {
+    Eigen::Vector2d measured_com = Eigen::Vector2d::Zero();       ///< m, support-foot frame, at the present
+    Eigen::Vector2d measured_velocity = Eigen::Vector2d::Zero();  ///< m/s, support-foot frame
+    Eigen::Vector2d commanded_com = Eigen::Vector2d::Zero();      ///< m, support-foot frame
+    Eigen::Vector2d commanded_velocity = Eigen::Vector2d::Zero(); ///< m/s, support-foot frame
+    double time_to_switch = 0.0;  ///< s until the pendulum origin moves to the swing foot
+    Side swing_side = Side::Left;
+    double step_begin = 0.0;      ///< t_begin of the current step: a new value starts from Δu = 0
+    double cycle_time = 0.01;     ///< s
+    bool active = false;          ///< single support, configuration `full`, measurement valid
+  };
+
+  struct Output {
+    Eigen::Vector2d error = Eigen::Vector2d::Zero();       ///< e: capture-point error at the switch [m]
+    Eigen::Vector2d correction = Eigen::Vector2d::Zero();  ///< Δu applied to the planned target [m]
+    bool changed = false;     ///< Δu differs from the previous cycle's (the plan must be moved)
+    bool frozen = false;      ///< outside the window, past the switch, or inactive: Δu held
+    bool rate_limited = false;
+    bool saturated = false;   ///< a max_* bound was applied
+  };
+
+  StepLocationController();
+  explicit StepLocationController(const Parameters& p);
+
+  /// One cycle. Non-finite inputs hold the previous correction (frozen), never propagate.
+  Output update(const Input& in) noexcept;
+  /// Forget the correction (a new walk).
+  void reset() noexcept;
+
+  double omega() const noexcept { return omega_; }
+  const Parameters& parameters() const noexcept { return p_; }
+
+ private:
+  Parameters p_;
+  double omega_;
+  Eigen::Vector2d correction_ = Eigen::Vector2d::Zero();
+  double step_begin_ = -1.0;
+};
+
+}  // namespace naowalk

@@ -1,0 +1,91 @@
+#include "naowalk/step_location_controller.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace naowalk {
+namespace {
+
+void require(bool ok, const char* name, const char* limit) {
+  if (!ok)
+    throw std::invalid_argument(std::string("StepLocationController::Parameters::") + name + " must be " + limit);
+}
+
+bool finite(const Eigen::Vector2d& v) { return v.allFinite(); }
+
+// The excess of |v| over the deadzone, with v's sign.
+double beyond(double v, double deadzone) { return v > deadzone ? v - deadzone : (v < -deadzone ? v + deadzone : 0.0); }
+
+}  // namespace
+
+StepLocationController::StepLocationController() : StepLocationController(Parameters{}) {}
+
+StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
+  require(std::isfinite(p.com_height) && p.com_height > 0.0, "com_height", "> 0 m");
+  require(std::isfinite(p.gravity) && p.gravity > 0.0, "gravity", "> 0 m/s²");
+  require(std::isfinite(p.gain) && p.gain >= 0.0 && p.gain <= 2.0, "gain", "in [0, 2]");
+  require(std::isfinite(p.deadzone_sagittal) && p.deadzone_sagittal >= 0.0 && p.deadzone_sagittal <= 0.2,
+          "deadzone_sagittal", "in [0, 0.2] m");
+  require(std::isfinite(p.deadzone_lateral) && p.deadzone_lateral >= 0.0 && p.deadzone_lateral <= 0.2,
+          "deadzone_lateral", "in [0, 0.2] m");
+  require(std::isfinite(p.max_sagittal) && p.max_sagittal >= 0.0 && p.max_sagittal <= 0.2, "max_sagittal",
+          "in [0, 0.2] m");
+  require(std::isfinite(p.max_outward) && p.max_outward >= 0.0 && p.max_outward <= 0.2, "max_outward",
+          "in [0, 0.2] m");
+  require(std::isfinite(p.max_rate) && p.max_rate > 0.0 && p.max_rate <= 10.0, "max_rate", "in (0, 10] m/s");
+  require(std::isfinite(p.window) && p.window >= 0.0 && p.window <= 1.0, "window", "in [0, 1] s");
+  require(std::isfinite(p.after_switch) && p.after_switch >= 0.0 && p.after_switch <= 0.2, "after_switch",
+          "in [0, 0.2] s");
+  omega_ = std::sqrt(p.gravity / p.com_height);
+}
+
+void StepLocationController::reset() noexcept {
+  correction_.setZero();
+  step_begin_ = -1.0;
+}
+
+StepLocationController::Output StepLocationController::update(const Input& in) noexcept {
+  Output out;
+  if (in.step_begin != step_begin_) {  // a new step is planned from its own target
+    step_begin_ = in.step_begin;
+    correction_.setZero();
+    out.changed = true;  // the previous step's correction is not this step's
+  }
+  const bool valid = finite(in.measured_com) && finite(in.measured_velocity) && finite(in.commanded_com) &&
+                     finite(in.commanded_velocity) && std::isfinite(in.time_to_switch) &&
+                     std::isfinite(in.cycle_time) && in.cycle_time > 0.0;
+  if (!in.active || !valid || !(in.time_to_switch > -p_.after_switch) || in.time_to_switch > p_.window) {
+    out.frozen = true;
+    out.correction = correction_;
+    return out;
+  }
+  // e = (ξ_measured − ξ_commanded)·e^{ωΔt}: the capture-point gap carried to the exchange (header).
+  const Eigen::Vector2d xi_m = in.measured_com + in.measured_velocity / omega_;
+  const Eigen::Vector2d xi_c = in.commanded_com + in.commanded_velocity / omega_;
+  out.error = (xi_m - xi_c) * std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
+
+  Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);
+  // Lateral: outward is +y for a left swing foot, −y for a right one.
+  const double sign = in.swing_side == Side::Left ? 1.0 : -1.0;
+  want.y() = sign * p_.gain * std::max(0.0, beyond(sign * out.error.y(), p_.deadzone_lateral));
+  const Eigen::Vector2d limit(p_.max_sagittal, p_.max_outward);
+  for (int i = 0; i < 2; ++i) {
+    if (std::fabs(want[i]) > limit[i]) {
+      want[i] = std::copysign(limit[i], want[i]);
+      out.saturated = true;
+    }
+    const double step = p_.max_rate * in.cycle_time;
+    const double d = want[i] - correction_[i];
+    if (std::fabs(d) > step) {
+      want[i] = correction_[i] + std::copysign(step, d);
+      out.rate_limited = true;
+    }
+  }
+  out.changed = out.changed || want != correction_;
+  correction_ = want;
+  out.correction = correction_;
+  return out;
+}
+
+}  // namespace naowalk

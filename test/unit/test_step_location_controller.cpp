@@ -1,0 +1,180 @@
+// StepLocationController: the correction is gain × (capture-point error at the switch − deadzone), lateral
+// outward only, bounded and rate-limited, acting only inside the window before the switch; a new step starts
+// from zero; non-finite input or an inactive cycle holds the correction; bad parameters are refused by name.
+// FootstepPlanner::relocateCurrentStep moves the current target within the step box and re-plans what follows.
+#include "naowalk/footstep_planner.hpp"
+#include "naowalk/step_location_controller.hpp"
+
+#include "check.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+using namespace naowalk;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A measured state ahead of the commanded one by `dx`, `dy` in capture point (velocity gap only).
+StepLocationController::Input pushed(const StepLocationController& c, double dxi_x, double dxi_y, double to_switch,
+                                     Side swing = Side::Left) {
+  StepLocationController::Input in;
+  in.measured_velocity = Eigen::Vector2d(dxi_x, dxi_y) * c.omega();
+  in.time_to_switch = to_switch;
+  in.swing_side = swing;
+  in.step_begin = 1.0;
+  in.active = true;
+  return in;
+}
+
+}  // namespace
+
+TEST_CASE(correction_is_the_gain_times_the_error_beyond_the_deadzone) {
+  StepLocationController::Parameters p;
+  p.max_rate = 10.0;  // one cycle reaches the target here
+  StepLocationController c(p);
+  CHECK_NEAR(c.omega(), std::sqrt(9.81 / 0.255), 1e-12);
+  // ξ gap (0.02, 0.02) m, 0.1 s before the switch: e = gap · e^{ω·0.1} (≈ 1.86 × gap).
+  const double grow = std::exp(c.omega() * 0.1);
+  const StepLocationController::Output o = c.update(pushed(c, 0.02, 0.02, 0.1));
+  CHECK_NEAR(o.error.x(), 0.02 * grow, 1e-12);
+  CHECK_NEAR(o.error.y(), 0.02 * grow, 1e-12);
+  CHECK_NEAR(o.correction.x(), 0.5 * (0.02 * grow - 0.02), 1e-12);
+  CHECK_NEAR(o.correction.y(), 0.5 * (0.02 * grow - 0.02), 1e-12);
+  CHECK(o.changed);
+  CHECK(!o.frozen);
+  // Inside the deadzone nothing moves.
+  StepLocationController quiet(p);
+  const StepLocationController::Output q = quiet.update(pushed(quiet, 0.005, 0.005, 0.1));
+  CHECK_EQ(q.correction.x(), 0.0);
+  CHECK_EQ(q.correction.y(), 0.0);
+}
+
+TEST_CASE(lateral_correction_is_outward_only) {
+  StepLocationController::Parameters p;
+  p.max_rate = 10.0;
+  // Left swing foot: outward is +y; an error toward −y (the support side) moves nothing sideways.
+  StepLocationController left(p);
+  CHECK_EQ(left.update(pushed(left, 0.0, -0.05, 0.1, Side::Left)).correction.y(), 0.0);
+  StepLocationController left2(p);
+  CHECK_GT(left2.update(pushed(left2, 0.0, 0.05, 0.1, Side::Left)).correction.y(), 0.0);
+  // Right swing foot: outward is −y.
+  StepLocationController right(p);
+  CHECK_EQ(right.update(pushed(right, 0.0, 0.05, 0.1, Side::Right)).correction.y(), 0.0);
+  StepLocationController right2(p);
+  CHECK_LT(right2.update(pushed(right2, 0.0, -0.05, 0.1, Side::Right)).correction.y(), 0.0);
+  // Sagittal goes both ways.
+  StepLocationController back(p);
+  CHECK_LT(back.update(pushed(back, -0.05, 0.0, 0.1)).correction.x(), 0.0);
+}
+
+TEST_CASE(bounds_rate_window_and_new_steps) {
+  StepLocationController c;  // max_rate 1 m/s: 10 mm per 10 ms cycle
+  StepLocationController::Output o = c.update(pushed(c, 0.2, 0.2, 0.1));
+  CHECK_NEAR(o.correction.x(), 0.01, 1e-12);
+  CHECK_NEAR(o.correction.y(), 0.01, 1e-12);
+  CHECK(o.rate_limited);
+  for (int k = 0; k < 30; ++k) o = c.update(pushed(c, 0.2, 0.2, 0.1));
+  CHECK_NEAR(o.correction.x(), 0.08, 1e-12);  // max_sagittal
+  CHECK_NEAR(o.correction.y(), 0.10, 1e-12);  // max_outward
+  CHECK(o.saturated);
+  CHECK(!o.changed);  // at the bound: the plan need not move again
+  // Past the switch and before the window: held, frozen.
+  for (double to_switch : {0.0, -0.01, 0.2}) {
+    const StepLocationController::Output h = c.update(pushed(c, 0.0, 0.0, to_switch));
+    CHECK(h.frozen);
+    CHECK_NEAR(h.correction.y(), 0.10, 1e-12);
+  }
+  // Inactive or non-finite: held.
+  StepLocationController::Input off = pushed(c, 0.0, 0.0, 0.1);
+  off.active = false;
+  CHECK_NEAR(c.update(off).correction.x(), 0.08, 1e-12);
+  StepLocationController::Input bad = pushed(c, 0.0, 0.0, 0.1);
+  bad.measured_com.x() = kNaN;
+  const StepLocationController::Output b = c.update(bad);
+  CHECK(b.frozen);
+  CHECK(std::isfinite(b.error.x()));
+  CHECK_NEAR(b.correction.x(), 0.08, 1e-12);
+  // A new step starts from zero and says so (its plan must drop the old correction).
+  StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
+  next.step_begin = 1.25;
+  const StepLocationController::Output n = c.update(next);
+  CHECK(n.changed);
+  CHECK_EQ(n.correction.x(), 0.0);
+  CHECK_EQ(n.correction.y(), 0.0);
+  c.reset();
+  CHECK_EQ(c.update(pushed(c, 0.0, 0.0, 0.1)).correction.x(), 0.0);
+}
+
+TEST_CASE(parameters_are_validated_by_name) {
+  auto with = [](auto set) {
+    StepLocationController::Parameters p;
+    set(p);
+    return p;
+  };
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.com_height = 0.0; })), std::invalid_argument,
+                    "com_height");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.gain = -0.1; })), std::invalid_argument, "gain");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.deadzone_lateral = kNaN; })),
+                    std::invalid_argument, "deadzone_lateral");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.max_outward = 0.5; })), std::invalid_argument,
+                    "max_outward");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.max_rate = 0.0; })), std::invalid_argument,
+                    "max_rate");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.window = 2.0; })), std::invalid_argument,
+                    "window");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.after_switch = -1.0; })), std::invalid_argument,
+                    "after_switch");
+}
+
+TEST_CASE(lipm_prediction_is_the_closed_form_solution) {
+  const double w = 6.2, x = 0.01, v = 0.05, dt = 0.05;
+  double x1 = 0.0, v1 = 0.0;
+  lipmPredict(x, v, w, dt, x1, v1);
+  CHECK_NEAR(x1, x * std::cosh(w * dt) + v / w * std::sinh(w * dt), 1e-15);
+  CHECK_NEAR(v1, x * w * std::sinh(w * dt) + v * std::cosh(w * dt), 1e-15);
+  // The capture point x + v/ω grows by e^{ωdt}.
+  CHECK_NEAR(x1 + v1 / w, (x + v / w) * std::exp(w * dt), 1e-12);
+}
+
+TEST_CASE(planner_relocates_the_current_step_within_the_box_and_replans_after_it) {
+  FootstepPlanner fp;
+  fp.setRequest(WalkRequest::walkOnSpot());
+  double t = 0.0;
+  for (; t < 1.0; t += 0.01) fp.update(t, t + 1.0);
+  const std::size_t c = fp.plan().indexAt(t);
+  const Step before = fp.plan()[c];
+  CHECK(before.support != Support::Double);
+  const Pose2 sup = before.supportFoot();
+  const double out = before.swingSide() == Side::Left ? 1.0 : -1.0;
+  bool clipped = true;
+  Pose2 rel = fp.relocateCurrentStep(t, Eigen::Vector2d(0.03, out * 0.04), &clipped);
+  CHECK(!clipped);
+  CHECK_NEAR(rel.x, 0.03, 1e-12);
+  CHECK_NEAR(std::fabs(rel.y), 0.10 + 0.04, 1e-12);
+  CHECK_EQ(fp.plan().size(), c + 1);  // later steps dropped ...
+  fp.update(t, t + 1.0);
+  const Step& next = fp.plan()[c + 1];  // ... and re-planned from the moved foot
+  const Pose2 moved = sup.compose(rel);
+  const Pose2 next_start = before.swingSide() == Side::Left ? next.left : next.right;
+  CHECK_NEAR(next_start.x, moved.x, 1e-12);
+  CHECK_NEAR(next_start.y, moved.y, 1e-12);
+  // A correction replaces the previous one (it is relative to the planned target), and the box clips it.
+  rel = fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, out * 0.5), &clipped);
+  CHECK(clipped);
+  CHECK_NEAR(rel.x, fp.parameters().max_step_forward, 1e-12);
+  CHECK_NEAR(std::fabs(rel.y), fp.parameters().max_separation, 1e-12);
+  CHECK_EQ(fp.plan()[c].planned_target.x, before.planned_target.x);
+  // Non-finite input or standing: nothing changes.
+  const Pose2 target = fp.plan()[c].swing_target;
+  fp.relocateCurrentStep(t, Eigen::Vector2d(kNaN, 0.0));
+  CHECK_EQ(fp.plan()[c].swing_target.x, target.x);
+  FootstepPlanner standing;
+  standing.relocateCurrentStep(0.0, Eigen::Vector2d(0.05, 0.05), &clipped);
+  CHECK(!clipped);
+  CHECK(standing.plan()[0].support == Support::Double);
+}
+
+NAOWALK_TEST_MAIN()
