@@ -53,8 +53,20 @@ const char* directionName(LoopPush::Direction d) noexcept {
     case LoopPush::Direction::Left: return "left";
     case LoopPush::Direction::Support: return "support";
     case LoopPush::Direction::Swing: return "swing";
+    case LoopPush::Direction::Forward: return "forward";
+    case LoopPush::Direction::Backward: return "backward";
   }
   return "?";
+}
+
+bool parsePushDirection(const std::string& name, LoopPush::Direction& d) noexcept {
+  for (LoopPush::Direction c : {LoopPush::Direction::Left, LoopPush::Direction::Support, LoopPush::Direction::Swing,
+                                LoopPush::Direction::Forward, LoopPush::Direction::Backward})
+    if (name == directionName(c)) {
+      d = c;
+      return true;
+    }
+  return false;
 }
 
 void validate(const LoopConfig& c) {
@@ -309,12 +321,17 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
         const GroundTruth g = robot.truth();
         const double yaw = yawOf(g.torso.linear());
         const Eigen::Vector3d left(-std::sin(yaw), std::cos(yaw), 0.0);
+        const Eigen::Vector3d ahead(std::cos(yaw), std::sin(yaw), 0.0);
+        const LoopPush::Direction d = p.spec.direction;
+        const bool sagittal = d == LoopPush::Direction::Forward || d == LoopPush::Direction::Backward;
         double sign = p.spec.impulse >= 0.0 ? 1.0 : -1.0;
-        if (p.spec.direction != LoopPush::Direction::Left) {
+        if (sagittal) {
+          sign = d == LoopPush::Direction::Forward ? 1.0 : -1.0;
+        } else if (d != LoopPush::Direction::Left) {
           const double toward_support = st.support_side == Side::Left ? 1.0 : -1.0;
-          sign = p.spec.direction == LoopPush::Direction::Support ? toward_support : -toward_support;
+          sign = d == LoopPush::Direction::Support ? toward_support : -toward_support;
         }
-        const Eigen::Vector3d force = left * (sign * std::fabs(p.spec.impulse) / p.spec.duration);
+        const Eigen::Vector3d force = (sagittal ? ahead : left) * (sign * std::fabs(p.spec.impulse) / p.spec.duration);
         p.start = std::max(p.start, now);
         robot.push(force, p.spec.height, p.start + t0, p.spec.duration);
         p.applied = true;

@@ -67,13 +67,17 @@
 
 namespace naowalk::sim {
 
-/// A lateral push of the torso: constant force impulse/duration, horizontal, perpendicular to the
-/// robot's heading at the push start, at `height` above the torso origin along the torso z-axis.
+/// A push of the torso: constant force impulse/duration, horizontal, at `height` above the torso origin along
+/// the torso z-axis. Its direction is fixed at the push start relative to the robot's heading there: the
+/// ground-truth torso yaw (not the engine's odometry, whose drift would turn the push with the estimate's error;
+/// walking straight from t = 0 the heading is ≈ 0). Lateral pushes act perpendicular to it, sagittal ones along it.
 struct LoopPush {
   enum class Direction : std::uint8_t {
-    Left,     ///< impulse > 0 toward the robot's left (+y of its heading), < 0 toward its right
-    Support,  ///< |impulse| toward the side of the support foot at the push start
-    Swing,    ///< |impulse| toward the side of the swing foot at the push start
+    Left,      ///< lateral: impulse > 0 toward the robot's left (+y of its heading), < 0 toward its right
+    Support,   ///< lateral: |impulse| toward the side of the support foot at the push start
+    Swing,     ///< lateral: |impulse| toward the side of the swing foot at the push start
+    Forward,   ///< sagittal: |impulse| along the heading
+    Backward,  ///< sagittal: |impulse| against the heading
   };
   double impulse = 1.0;    ///< N·s
   double duration = 0.1;   ///< s
@@ -87,6 +91,8 @@ struct LoopPush {
   static constexpr double kTorsoComHeight = 0.04342;
 };
 const char* directionName(LoopPush::Direction d) noexcept;
+/// "left" | "support" | "swing" | "forward" | "backward" → d; false if `name` is none of them.
+bool parsePushDirection(const std::string& name, LoopPush::Direction& d) noexcept;
 
 struct LoopConfig {
   WalkingEngine::Parameters engine;
@@ -133,7 +139,7 @@ struct LoopRow {
   double step_stretch = 0.0;       ///< s added to the current step so far
   double sole_angle = 0.0;         ///< θ estimate [rad]
   double avc_offset = 0.0;         ///< y_c [m]
-  double push_force_y = 0.0;       ///< N, world y component of the applied push force
+  double push_force_y = 0.0;       ///< N, world y component of the applied push force (lateral: the push)
   bool fallen = false;             ///< ground truth, latched
 };
 
@@ -143,7 +149,8 @@ struct LoopResult {
   double sim_seconds = 0.0;    ///< scenario seconds simulated
   double wall_seconds = 0.0;
   std::vector<LoopRow> trace;  ///< one row per cycle (record_trace)
-  /// Pushes actually applied: start time [s] and world y force [N] (after resolving the direction).
+  /// Pushes actually applied: start time [s] and world y force [N] (after resolving the direction; ≈ 0 for
+  /// a sagittal push of a robot heading along x).
   std::vector<std::pair<double, double>> applied_pushes;
   std::vector<double> exchanges;  ///< s, scenario times of the support exchanges
   bool target_energy_calibrated = false;

@@ -8,7 +8,7 @@
 
 namespace naowalk::sim::detail {
 
-/// The JSON / trace name of a push direction ("left", "support", "swing", "forward").
+/// The JSON / trace name of a push direction ("left", "support", "swing", "forward", "backward").
 const char* directionName(PushSpec::Direction d);
 
 /// The limits every scenario must meet, built-in or from a file; throws std::invalid_argument naming

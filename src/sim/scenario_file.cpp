@@ -105,7 +105,8 @@ PushSpec parsePush(const pt::ptree& node, const std::string& source, const std::
       else if (d == "support") p.direction = PushSpec::Direction::Support;
       else if (d == "swing") p.direction = PushSpec::Direction::Swing;
       else if (d == "forward") p.direction = PushSpec::Direction::Forward;
-      else fail(source, key, "'" + d + "' is not left|support|swing|forward");
+      else if (d == "backward") p.direction = PushSpec::Direction::Backward;
+      else fail(source, key, "'" + d + "' is not left|support|swing|forward|backward");
     } else {
       fail(source, key, "unknown key (impulse, duration, height, time, phase, after_exchange, direction)");
     }

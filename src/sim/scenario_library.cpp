@@ -31,6 +31,7 @@ const char* directionName(PushSpec::Direction d) {
     case PushSpec::Direction::Support: return "support";
     case PushSpec::Direction::Swing: return "swing";
     case PushSpec::Direction::Forward: return "forward";
+    case PushSpec::Direction::Backward: return "backward";
   }
   return "?";
 }

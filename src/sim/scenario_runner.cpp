@@ -35,6 +35,11 @@ using module::ModuleState;
 
 namespace {
 
+/// Along the heading (forward / backward), not across it.
+bool isSagittal(PushSpec::Direction d) {
+  return d == PushSpec::Direction::Forward || d == PushSpec::Direction::Backward;
+}
+
 template <class T>
 void assignValue(T& ref, double v) {
   if constexpr (std::is_same_v<T, bool>) ref = v != 0.0;
@@ -485,11 +490,13 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
         if (support < 0) support = g.foot_force[0] >= g.foot_force[1] ? 0 : 1;
         const double toward_support = support == 0 ? 1.0 : -1.0;
         sign = p.spec.direction == PushSpec::Direction::Support ? toward_support : -toward_support;
+      } else if (p.spec.direction == PushSpec::Direction::Backward) {
+        sign = -1.0;
       }
       p.scheduled = true;
       p.start = start;
       p.force = sign * p.spec.impulse / p.spec.duration;
-      const bool sagittal = p.spec.direction == PushSpec::Direction::Forward;
+      const bool sagittal = isSagittal(p.spec.direction);
       const Eigen::Vector3d f = sagittal ? Eigen::Vector3d(std::cos(heading) * p.force, std::sin(heading) * p.force, 0.0)
                                          : Eigen::Vector3d(-std::sin(heading) * p.force, std::cos(heading) * p.force, 0.0);
       p.force_world = f;
@@ -498,7 +505,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
                                       directionName(p.spec.direction)});
     }
     for (const PendingPush& p : pushes)
-      if (p.scheduled && p.spec.direction != PushSpec::Direction::Forward && t + 1e-9 >= p.start &&
+      if (p.scheduled && !isSagittal(p.spec.direction) && t + 1e-9 >= p.start &&
           t + 1e-9 < p.start + p.spec.duration)
         row.push_force += p.force;
 

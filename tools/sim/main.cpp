@@ -3,7 +3,7 @@
 //
 //   naowalk-sim --scenario NAME|FILE [--config FILE] [--out DIR] [--seed N] [--external]
 //               [--balance open|avc|timing|both|full] [--seconds S] [--push-impulse NS] [--push-time T]
-//               [--push-phase S] [--push-direction left|support|swing] [--tilt RAD]
+//               [--push-phase S] [--push-direction left|support|swing|forward|backward] [--tilt RAD]
 //               [--physics-dt 0.001] [--period 0.01] [--realtime] [--no-figures]
 //               [--fault KIND@TIME[xCYCLES]]...    (issue 7: fault injection in the device server)
 //               [--video FILE.mp4] [--camera follow|side|front] [--frames N [--frames-at even|events]
@@ -183,7 +183,8 @@ int main(int argc, char** argv) {
       ("push-impulse", po::value<double>(), "lateral push impulse [N s] (+ = toward the robot's left; 0 = no push)")
       ("push-time", po::value<double>(), "push start [s] (with --push-phase: earliest support exchange)")
       ("push-phase", po::value<double>(), "push N s after a support exchange (at or after --push-time)")
-      ("push-direction", po::value<std::string>(), "left (sign of the impulse) | support | swing")
+      ("push-direction", po::value<std::string>(), "left (sign of the impulse) | support | swing | forward | backward "
+       "(forward, backward: along the heading, + forward / backward)")
       ("push-duration", po::value<double>(), "push duration [s] (default 0.1)")
       ("push-height", po::value<double>(), "push height above the torso origin [m] (default 0)")
       ("tilt", po::value<double>(), "initial roll onto a sole edge [rad] (> 0: onto the right sole)")
@@ -386,7 +387,9 @@ int main(int argc, char** argv) {
         if (d == "left") p.direction = PushSpec::Direction::Left;
         else if (d == "support") p.direction = PushSpec::Direction::Support;
         else if (d == "swing") p.direction = PushSpec::Direction::Swing;
-        else throw std::invalid_argument("--push-direction: '" + d + "' is not left|support|swing");
+        else if (d == "forward") p.direction = PushSpec::Direction::Forward;
+        else if (d == "backward") p.direction = PushSpec::Direction::Backward;
+        else throw std::invalid_argument("--push-direction: '" + d + "' is not left|support|swing|forward|backward");
       }
       if (!std::isfinite(p.impulse) || !(p.duration > 0.0) || !std::isfinite(p.time) || p.time < 0.0)
         throw std::invalid_argument("--push-*: the impulse must be finite, the duration > 0 and the time >= 0");

@@ -15,10 +15,10 @@
 //   4. After the fall (ground truth) the run continues `stop_after_fall` s, then ends.
 //
 // Pushes: a constant force for `duration` at `height` above the torso origin (along the torso z-axis),
-// horizontal, perpendicular to the robot's heading at the push start; force = impulse / duration; impulse
+// horizontal, perpendicular to the robot's heading (the ground-truth torso yaw) at the push start; force = impulse / duration; impulse
 // > 0 is toward the robot's left (+y of the torso heading). Direction "support" / "swing" turns the sign
-// toward the side of the support / swing foot at the push start ("forward": sagittal instead, impulse > 0 along the
-// heading) (the foot that touched down at the last
+// toward the side of the support / swing foot at the push start ("forward" / "backward": sagittal instead, impulse
+// > 0 along / against the heading) (the foot that touched down at the last
 // support exchange is the support foot). Start: `time`, or with `after_exchange` the first support exchange
 // at or after `time` plus `phase`. A support exchange is the cycle where the engine's time to exchange jumps
 // up (a new step began); without engine telemetry (external module) the ground-truth touchdown of the
@@ -52,7 +52,8 @@
 // fsr-saturation, skip, late, duplicate, truncated, close, restart), time [s], cycles, late_delay [s],
 // truncate_bytes; on the command line `--fault KIND@TIME[xCYCLES]` (repeatable).
 // Event actions: walk-on-spot, move (vx m/s, vy m/s, vtheta rad/s), move-toward (x, y, theta in −1..1),
-// stop, balance (mode), wake-up, rest. Push directions: left (sign of impulse as given), support, swing.
+// stop, balance (mode), wake-up, rest. Push directions: left (sign of impulse as given), support, swing, forward,
+// backward.
 //
 // Built-in scenarios (`builtinScenario`):
 //   stand          module standing still, 5 s
@@ -100,8 +101,8 @@ struct ScenarioEvent {
 const char* actionName(ScenarioEvent::Action a) noexcept;
 
 struct PushSpec {
-  /// Forward: sagittal, along the heading (impulse > 0 forward); the others are lateral.
-  enum class Direction : std::uint8_t { Left, Support, Swing, Forward };
+  /// Forward / Backward: sagittal, along the heading (impulse > 0 forward / backward); the others are lateral.
+  enum class Direction : std::uint8_t { Left, Support, Swing, Forward, Backward };
   double impulse = 1.0;      ///< N·s; > 0 toward the robot's left (Direction::Left), or toward the chosen side
   double duration = 0.1;     ///< s
   double height = 0.0;       ///< m above the torso origin along the torso z-axis
