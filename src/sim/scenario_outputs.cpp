@@ -4,6 +4,8 @@
 
 #include "naowalk/module/locomotion_module.hpp"
 
+#include "walk_velocity.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -95,6 +97,19 @@ void writeTraceCsv(const RunResult& r, std::ostream& o) {
     }
     o << '\n';
   }
+}
+
+double velocityRecoveryTime(const RunResult& r) {
+  if (r.pushes.empty() || r.fell) return -1.0;
+  const double end = r.pushes.front().time + r.pushes.front().duration;
+  // The request in force at the push's end: the latest event at or before it that sets one (balance changes
+  // leave the request as it is; of two at the same time the later in the list is applied last).
+  const ScenarioEvent* request = nullptr;
+  for (const ScenarioEvent& e : r.scenario.events)
+    if (e.time <= end + 1e-9 && e.action != ScenarioEvent::Action::Balance && (!request || e.time >= request->time))
+      request = &e;
+  if (!request || request->action != ScenarioEvent::Action::Move) return -1.0;
+  return velocityRecoveryTime(r.trace, end, request->vx, request->vy, request->vtheta);
 }
 
 void writeMetricsJson(const RunResult& r, std::ostream& o) {
@@ -199,6 +214,8 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
       << ", \"reason\": " << jsonString(d.reason) << "}";
   }
   o << "],\n";
+  const double velocity_recovery = velocityRecoveryTime(r);
+  o << "  \"velocity_recovery_time_s\": " << (velocity_recovery < 0.0 ? "null" : jsonNumber(velocity_recovery)) << ",\n";
   o << "  \"support_exchanges\": " << r.exchanges.size() << ",\n";
   o << "  \"mean_step_duration_s\": " << jsonNumber(mean_step) << ",\n";
   o << "  \"com_lateral_amplitude_before_push_m\": " << jsonNumber(amplitude) << ",\n";

@@ -6,11 +6,13 @@
 // mid-yaw, over the stretch's duration — so a robot that turns while it walks forward counts its forward progress,
 // not its chord in the start frame; the sideways sway of a step cancels over the steps of the stretch. vθ: the
 // unwrapped yaw difference over the duration. Rows are anything with `time` [s] and `torso` (Pose2, yaw
-// unwrapped: TraceRow, LoopRow).
+// unwrapped: TraceRow, LoopRow). velocityRecoveryTime (issue 14): how soon after a push the robot walks its
+// velocity request again (scenario metrics.json velocity_recovery_time_s).
 #pragma once
 
 #include "naowalk/types.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -24,32 +26,73 @@ struct WalkVelocity {
   double seconds = 0.0; ///< length of the stretch measured
 };
 
-/// The mean velocity over the rows with from ≤ time ≤ to (invalid if fewer than two).
-template <class Row>
-WalkVelocity achievedVelocity(const std::vector<Row>& rows, double from, double to) {
+/// The mean velocity over the rows in [first, last) with from ≤ time ≤ to (invalid if fewer than two).
+template <class It>
+WalkVelocity achievedVelocity(It begin, It end, double from, double to) {
   WalkVelocity v;
-  const Row* first = nullptr;
-  const Row* last = nullptr;
+  It first = end, last = end;
   double fx = 0.0, fy = 0.0;
-  for (const Row& r : rows) {
-    if (r.time < from - 1e-9 || r.time > to + 1e-9) continue;
-    if (last) {
-      const double dx = r.torso.x - last->torso.x, dy = r.torso.y - last->torso.y;
-      const double yaw = 0.5 * (r.torso.theta + last->torso.theta);
+  for (It r = begin; r != end; ++r) {
+    if (r->time < from - 1e-9 || r->time > to + 1e-9) continue;
+    if (last != end) {
+      const double dx = r->torso.x - last->torso.x, dy = r->torso.y - last->torso.y;
+      const double yaw = 0.5 * (r->torso.theta + last->torso.theta);
       fx += std::cos(yaw) * dx + std::sin(yaw) * dy;
       fy += -std::sin(yaw) * dx + std::cos(yaw) * dy;
     } else {
-      first = &r;
+      first = r;
     }
-    last = &r;
+    last = r;
   }
-  if (!first || last == first || !(last->time > first->time)) return v;
+  if (first == end || last == first || !(last->time > first->time)) return v;
   v.valid = true;
   v.seconds = last->time - first->time;
   v.vx = fx / v.seconds;
   v.vy = fy / v.seconds;
   v.vtheta = (last->torso.theta - first->torso.theta) / v.seconds;
   return v;
+}
+
+/// The mean velocity over the rows with from ≤ time ≤ to (invalid if fewer than two).
+template <class Row>
+WalkVelocity achievedVelocity(const std::vector<Row>& rows, double from, double to) {
+  return achievedVelocity(rows.begin(), rows.end(), from, to);
+}
+
+/// velocity_recovery_time_s (issue 14): how long after `from` (a push's end) the robot walks the request
+/// (vx, vy, vθ) again. The velocity at a row's time t is the mean over the stride centred on it,
+/// [t − window/2, t + window/2] (achievedVelocity: the step's sway cancels). It is within 10 % (`tolerance`)
+/// when ‖(vx, vy) − request‖ ≤ tolerance · ‖request (vx, vy)‖ (if the request translates) and
+/// |vθ − request vθ| ≤ tolerance · |request vθ| (if it turns). Recovered at the first row time t ≥ from from
+/// which on the velocity stays within it for `hold` s (every row of [t, t + hold]); the result is t − from.
+/// −1: never (also: the trace ends before t + hold + window/2), or a zero request (nothing to be within 10 %
+/// of). Rows: time-sorted, with `time` [s] and `torso` (Pose2, yaw unwrapped).
+template <class Row>
+double velocityRecoveryTime(const std::vector<Row>& rows, double from, double vx, double vy, double vtheta,
+                            double window = 0.5, double hold = 0.5, double tolerance = 0.1) {
+  const double speed = std::hypot(vx, vy);
+  if (rows.empty() || (speed <= 0.0 && vtheta == 0.0)) return -1.0;
+  const double half = 0.5 * window;
+  const double last_centre = rows.back().time - half;
+  // The rows of a window by bisection (the rows are sorted; achievedVelocity picks the exact ones from them).
+  auto at = [&](double t) {
+    return std::lower_bound(rows.begin(), rows.end(), t, [](const Row& r, double x) { return r.time < x; });
+  };
+  bool in_run = false;
+  double run_start = 0.0;
+  for (auto r = at(from - 1e-9); r != rows.end() && r->time <= last_centre + 1e-9; ++r) {
+    const WalkVelocity v = achievedVelocity(at(r->time - half - 1e-6), at(r->time + half + 1e-6), r->time - half,
+                                            r->time + half);
+    const bool within = v.valid && (speed <= 0.0 || std::hypot(v.vx - vx, v.vy - vy) <= tolerance * speed) &&
+                        (vtheta == 0.0 || std::fabs(v.vtheta - vtheta) <= tolerance * std::fabs(vtheta));
+    if (!within) {
+      in_run = false;
+      continue;
+    }
+    if (!in_run) in_run = true, run_start = r->time;
+    if (r->time - run_start >= hold - 1e-9) return run_start - from;
+  }
+  return -1.0;
 }
 
 }  // namespace naowalk::sim

@@ -316,6 +316,12 @@ void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// (the three are null without odometry); "requests" (RunResult::requests) and "falls" (ground truth: 0 or 1,
 /// the run ends stop_after_fall after a fall).
 void writeMetricsJson(const RunResult& r, std::ostream& out);
+/// metrics.json "velocity_recovery_time_s" (issue 14): for the first push, when a velocity request (`move`)
+/// is in force at its end, the time from the push's end until the ground-truth robot-frame velocity (the mean
+/// over the 0.5 s stride centred on each instant) stays within 10 % of the request for 0.5 s (src/sim/
+/// walk_velocity.hpp velocityRecoveryTime); −1 (JSON null): no push, no or a zero velocity request then (walking
+/// on the spot, standing, move-toward), a fall, or never within the trace.
+double velocityRecoveryTime(const RunResult& r);
 /// One summary line (no newline).
 std::string summaryLine(const RunResult& r);
 
