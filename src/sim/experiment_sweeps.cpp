@@ -33,6 +33,21 @@ std::string modeList(const std::vector<BalanceMode>& modes) {
   return s;
 }
 
+std::string directionList(const std::vector<LoopPush::Direction>& directions) {
+  std::string s;
+  for (std::size_t i = 0; i < directions.size(); ++i) s += std::string(i ? "," : "") + directionName(directions[i]);
+  return s;
+}
+
+/// name:vx:earliest of each condition (all three decide the cells' runs).
+std::string conditionList(const std::vector<EnvelopeCondition>& conditions) {
+  std::string s;
+  for (std::size_t i = 0; i < conditions.size(); ++i)
+    s += (i ? "," : "") + conditions[i].name + ":" + exactNumber(conditions[i].vx) + ":" +
+         exactNumber(conditions[i].earliest);
+  return s;
+}
+
 /// What every experiment's results depend on: the engine and the simulator parameters.
 Fields commonParameters(const ExperimentCliOptions& o) {
   Fields f = describeEngine(o.engine);
@@ -203,7 +218,8 @@ class PushSweep final : public Sweep {
     Fields f{{"phases", exactList(o_.phases)},
              {"resolution", exactNumber(o_.resolution)},
              {"max_impulse", exactNumber(o_.max_impulse)},
-             {"earliest", exactNumber(o_.earliest)},
+             {"conditions", conditionList(o_.conditions)},
+             {"directions", directionList(o_.directions)},
              {"survive", exactNumber(o_.survive)},
              {"include_fixed", o_.include_fixed ? "true" : "false"},
              {"configurations", modeList(o_.modes)}};
@@ -213,7 +229,7 @@ class PushSweep final : public Sweep {
   std::vector<std::string> runs() const override {
     std::vector<std::string> r;
     for (const EnvelopeTask& t : tasks_)
-      r.push_back(std::string(t.direction == LoopPush::Direction::Support ? "support" : "swing") + "/" +
+      r.push_back((t.condition.name.empty() ? "" : t.condition.name + "/") + directionName(t.direction) + "/" +
                   t.configuration + "/" + exactNumber(t.phase));
     return r;
   }
@@ -222,6 +238,7 @@ class PushSweep final : public Sweep {
   SweepResult run(std::size_t i, SweepWorker& w, const fs::path&) const override {
     const EnvelopeCell c = envelopeCell(w.loop(), tasks_[i], o_, [&w] { w.tick(); });
     SweepResult r;
+    r.set("condition", c.condition);
     r.set("configuration", c.configuration);
     r.set("direction", c.direction);
     r.set("phase_s", c.phase_s);
@@ -242,6 +259,7 @@ Envelope envelopeOf(const std::vector<SweepResult>& results) {
   Envelope env;
   for (const SweepResult& r : results) {
     EnvelopeCell c;
+    c.condition = r.text("condition");
     c.configuration = r.text("configuration");
     c.direction = r.text("direction");
     c.phase_s = r.number("phase_s");
@@ -261,51 +279,69 @@ void pushSweepReport(const std::vector<SweepResult>& results, const Fields&, con
   writeTextFile(out / "envelope.md", md);
   std::printf("%s", md.c_str());
   std::printf("%d pushes simulated\n", env.runs);
-  // Data for the figure: one block per direction, one column per configuration, one row per phase (the
-  // phases in the order the cells of the first walking configuration have them: the --phases order).
-  std::vector<std::string> configs;
+  // Data for the figure: one block per condition and direction (condition-major, the directions in their
+  // order), one column per configuration, one row per phase (in the order the cells have them: --phases).
+  const std::vector<std::string> conditions = env.conditions();
+  std::vector<std::string> configs, directions;
   std::vector<double> phases;
   for (const EnvelopeCell& c : env.cells) {
     if (std::find(configs.begin(), configs.end(), c.configuration) == configs.end()) configs.push_back(c.configuration);
-    if (c.configuration != "fixed" && c.direction == "support" &&
-        std::find(phases.begin(), phases.end(), c.phase_s) == phases.end())
+    if (std::find(directions.begin(), directions.end(), c.direction) == directions.end())
+      directions.push_back(c.direction);
+    if (c.configuration != "fixed" && std::find(phases.begin(), phases.end(), c.phase_s) == phases.end())
       phases.push_back(c.phase_s);
   }
   std::ostringstream dat;
-  for (const char* dir : {"support", "swing"}) {
-    dat << "phase";
-    for (const std::string& c : configs) dat << "," << c;
-    dat << "\n";
-    for (double ph : phases) {
-      dat << ph;
-      for (const std::string& c : configs) {
-        double v = 0.0;
-        for (const EnvelopeCell& cell : env.cells)
-          if (cell.configuration == c && cell.direction == dir && (c == "fixed" || cell.phase_s == ph))
-            v = cell.max_impulse_ns;
-        dat << "," << v;
-      }
+  for (const std::string& cond : conditions)
+    for (const std::string& dir : directions) {
+      dat << "phase";
+      for (const std::string& c : configs) dat << "," << c;
       dat << "\n";
+      for (double ph : phases) {
+        dat << ph;
+        for (const std::string& c : configs) {
+          double v = 0.0;
+          for (const EnvelopeCell& cell : env.cells)
+            if (cell.configuration == c && cell.direction == dir && (cell.condition.empty() || cell.condition == cond) &&
+                (c == "fixed" || cell.phase_s == ph))
+              v = cell.max_impulse_ns;
+          dat << "," << v;
+        }
+        dat << "\n";
+      }
+      dat << "\n\n";
     }
-    dat << "\n\n";
-  }
   writeTextFile(out / "envelope.csv", dat.str());
   // No wall time here: metrics.json is the same bytes for every run of the same sweep, sharded or not.
   std::ostringstream metrics;
-  metrics << "{\"scenario\": \"push-sweep\", \"runs\": " << env.runs << ", \"both_over_open\": "
-          << jsonMetric(env.mean("open") > 0 ? env.mean("both") / env.mean("open") : NAN) << "}\n";
+  metrics << "{\"scenario\": \"push-sweep\", \"runs\": " << env.runs;
+  for (const char* num : {"both", "full"}) {
+    metrics << ", \"" << num << "_over_open\": {";
+    for (std::size_t i = 0; i < conditions.size(); ++i)
+      metrics << (i ? ", " : "") << "\"" << conditions[i] << "\": " << jsonMetric(envelopeRatio(env, num, conditions[i]));
+    metrics << "}";
+  }
+  metrics << "}\n";
   writeTextFile(out / "metrics.json", metrics.str());
   std::printf("  metrics: %s\n", (out / "metrics.json").string().c_str());
   if (!figures) return;
-  std::string plot = "set multiplot layout 1,2 title 'Largest lateral push survived (0.1 s at the torso CoM height)'\n"
-                     "set xlabel 'push phase after the support exchange [s]'\nset ylabel 'impulse [N s]'\nset yrange [0:*]\nset key bottom right\n";
+  // One panel per condition (row) and direction (column).
+  std::string plot = "set multiplot layout " + std::to_string(conditions.size()) + "," +
+                     std::to_string(directions.size()) +
+                     " title 'Largest push survived (0.1 s at the torso CoM height)'\n"
+                     "set xlabel 'push phase after the support exchange [s]'\nset ylabel 'impulse [N s]'\n"
+                     "set yrange [0:*]\nset key bottom right\n";
   int idx = 0;
-  for (const char* dir : {"support", "swing"})
-    plot += std::string("set title 'toward the ") + dir + " side'\nplot for [i=2:" + std::to_string(configs.size() + 1) +
-            "] '" + (out / "envelope.csv").string() + "' index " + std::to_string(idx++) + " using 1:i with linespoints lw 2\n";
+  for (const std::string& cond : conditions)
+    for (const std::string& dir : directions)
+      plot += "set title '" + cond + ": " +
+              (dir == "support" || dir == "swing" ? "toward the " + dir + " side" : dir) + "'\nplot for [i=2:" +
+              std::to_string(configs.size() + 1) + "] '" + (out / "envelope.csv").string() + "' index " +
+              std::to_string(idx++) + " using 1:i with linespoints lw 2\n";
   plot += "unset multiplot\n";
-  runGnuplot(out, "envelope", "set terminal pngcairo size 1000,450 font ',10'\nset output '" + (out / "envelope.png").string() +
-                               "'\n" + plot);
+  runGnuplot(out, "envelope", "set terminal pngcairo size " + std::to_string(400 * directions.size() + 100) + "," +
+                               std::to_string(330 * conditions.size() + 60) + " font ',9'\nset output '" +
+                               (out / "envelope.png").string() + "'\n" + plot);
 }
 
 EnvelopeOptions envelopeOptions(const ExperimentCliOptions& o) {
@@ -315,6 +351,11 @@ EnvelopeOptions envelopeOptions(const ExperimentCliOptions& o) {
   e.progress = o.progress;
   if (o.has_balance) e.modes = {o.balance};
   if (!o.phases.empty()) e.phases = o.phases;
+  if (!o.push_directions.empty()) e.directions = o.push_directions;
+  if (!o.conditions.empty()) {
+    e.conditions.clear();
+    for (const std::string& c : o.conditions) e.conditions.push_back(parseEnvelopeCondition(c));
+  }
   if (o.resolution > 0.0) e.resolution = o.resolution;
   if (o.survive > 0.0) {
     if (o.survive > 10.0) throw std::invalid_argument("--survive: push-sweep: must be in (0, 10] s");

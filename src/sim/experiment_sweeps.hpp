@@ -6,11 +6,12 @@
 // |-------------------|------------------------------------------------------|------------------------------------------|
 // | tilt-release      | one configuration: the release (trace) and, unless --no-tilt-search, the bisection of the largest recoverable tilt | open, avc (or the --balance one) |
 // | push-walk-on-spot | one configuration: the push while walking (trace)     | open, avc, timing, both (or --balance)   |
-// | push-sweep        | one envelope cell: the impulse bisection              | direction support, then swing; in each the fixed pose, then each configuration (open, avc, timing, both or --balance) with each phase (--phases) |
+// | push-sweep        | one envelope cell: the impulse bisection              | each condition (spot, walk_0.2 or --conditions), in each each direction (support, swing, forward, backward or --directions): the fixed pose (under the first condition only), then each configuration (open, avc, timing, both, full or --balance) with each phase (--phases) |
 // | model-sensitivity | one model variant: tilt-release open and avc, the impulse scan of open, avc, both, and avc and both at open's falling impulse | the variants in the order of the variants file |
 // | speed-sweep       | one cell: the bisection of the largest speed walked (speed_sweep.hpp) | each configuration (every BalanceMode or --balance), in each the directions (forward, backward, left, right, turn_left, turn_right or --directions) |
 //
-// Hence for N shards: push-sweep's 42 default cells go 14 to each of 3 shards; tilt-release has 2 runs, so
+// Hence for N shards: push-sweep's 204 default cells (4 fixed + 2 conditions × 4 directions × 5 configurations
+// × 5 phases) go 68 to each of 3 shards; tilt-release has 2 runs, so
 // shards beyond the second are empty (valid, merged like the others).
 #pragma once
 
@@ -39,6 +40,8 @@ namespace naowalk::sim {
 /// | resolution_angular | rad/s | 0.05 | speed-sweep: bisection resolution of the turns (≤ 0: default)        |
 /// | survive       | s    | 3       | push-sweep: survived = no fall within this after the push (≤ 0: default), (0, 10]; speed-sweep: the hold time, 30 |
 /// | directions    |      | all     | speed-sweep: the walking directions (empty: all six)                   |
+/// | push_directions |    | all     | push-sweep: the push directions (--directions; empty: support, swing, forward, backward) |
+/// | conditions    |      | all     | push-sweep: the walking conditions, "spot" | "walk_V" (empty: spot, walk_0.2) |
 /// | variants_path |      | –       | model-sensitivity: the variants file (model_sensitivity.hpp)           |
 /// | scan          | N·s  | 2:0.1:4 | model-sensitivity: the impulse scan                                    |
 /// | threads       | –    | 0       | worker threads of the sweep's pool (0: all cores)                      |
@@ -57,6 +60,8 @@ struct ExperimentCliOptions {
   double resolution_angular = 0.0;
   double survive = 0.0;
   std::vector<WalkDirection> directions;
+  std::vector<LoopPush::Direction> push_directions;
+  std::vector<std::string> conditions;
   std::string variants_path;
   ImpulseScan scan;
   int threads = 0;

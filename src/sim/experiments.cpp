@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -182,59 +183,117 @@ PushWalkMetrics pushWalkOnSpot(ClosedLoop& loop, BalanceMode mode, const PushWal
 
 // ================================================================== envelope
 
-double Envelope::mean(const std::string& configuration, const std::string& direction) const {
+EnvelopeCondition parseEnvelopeCondition(const std::string& name) {
+  EnvelopeCondition c;
+  if (name == "spot") {
+    c.earliest = kSpotConditionEarliest;
+    return c;
+  }
+  const std::string prefix = "walk_";
+  char* end = nullptr;
+  const double v = name.compare(0, prefix.size(), prefix) == 0 ? std::strtod(name.c_str() + prefix.size(), &end) : NAN;
+  if (!end || *end != '\0' || end == name.c_str() + prefix.size() || !(v > 0.0 && v <= 0.5))
+    throw std::invalid_argument("--conditions: '" + name + "' is not spot or walk_V (V: forward speed in (0, 0.5] m/s)");
+  char canonical[32];
+  std::snprintf(canonical, sizeof canonical, "walk_%g", v);  // walk_0.20 and walk_0.2 are one condition
+  c.name = canonical;
+  c.vx = v;
+  c.earliest = kWalkConditionEarliest;
+  return c;
+}
+
+std::vector<EnvelopeCondition> defaultEnvelopeConditions() {
+  return {parseEnvelopeCondition("spot"), parseEnvelopeCondition("walk_0.2")};
+}
+
+double Envelope::mean(const std::string& configuration, const std::string& direction,
+                      const std::string& condition) const {
   double s = 0.0;
   int n = 0;
   for (const EnvelopeCell& c : cells)
-    if (c.configuration == configuration && (direction.empty() || c.direction == direction)) {
+    if (c.configuration == configuration && (direction.empty() || c.direction == direction) &&
+        (condition.empty() || c.condition.empty() || c.condition == condition)) {
       s += c.max_impulse_ns;
       ++n;
     }
   return n > 0 ? s / n : 0.0;
 }
 
-bool survivesPush(ClosedLoop& loop, const std::string& configuration, LoopPush::Direction direction,
-                  double phase, double impulse, const EnvelopeOptions& o) {
+std::vector<std::string> Envelope::conditions() const {
+  std::vector<std::string> out;
+  for (const EnvelopeCell& c : cells)
+    if (!c.condition.empty() && std::find(out.begin(), out.end(), c.condition) == out.end()) out.push_back(c.condition);
+  return out;
+}
+
+bool survivesPush(ClosedLoop& loop, const EnvelopeTask& t, double impulse, const EnvelopeOptions& o) {
   LoopConfig c;
   c.engine = o.engine;
   c.record_trace = false;
   c.stop_after_fall = 0.0;
   LoopPush p;
   p.impulse = impulse;
-  if (configuration == "fixed") {
-    // The standing robot is symmetric: "support" = toward −y, "swing" = toward +y.
+  p.direction = t.direction;
+  if (t.configuration == "fixed") {
+    // The standing robot is symmetric laterally: "support" = toward −y, "swing" = toward +y. Sagittal pushes
+    // keep their direction (it has no steps, so no support side, but a front and a back).
     c.fixed_pose = true;
     c.walk_start = -1.0;
     p.time = 0.5;
-    p.direction = LoopPush::Direction::Left;
-    if (direction == LoopPush::Direction::Support) p.impulse = -impulse;
+    if (t.direction == LoopPush::Direction::Support || t.direction == LoopPush::Direction::Swing) {
+      p.direction = LoopPush::Direction::Left;
+      if (t.direction == LoopPush::Direction::Support) p.impulse = -impulse;
+    }
     c.seconds = p.time + p.duration + o.survive;
   } else {
     BalanceMode mode = BalanceMode::Open;
-    if (!parseBalanceMode(configuration.c_str(), mode))
-      throw std::invalid_argument("survivesPush: unknown configuration " + configuration);
+    if (!parseBalanceMode(t.configuration.c_str(), mode))
+      throw std::invalid_argument("survivesPush: unknown configuration " + t.configuration);
     c.balance = mode;
     c.walk_start = 0.0;
-    p.time = o.earliest;
+    if (t.condition.vx > 0.0) c.walk = WalkRequest::velocity(t.condition.vx, 0.0, 0.0);
+    p.time = t.condition.earliest;
     p.after_exchange = true;
-    p.phase = phase;
-    p.direction = direction;
+    p.phase = t.phase;
     // The exchange comes within one (possibly delayed) step of `earliest`.
-    c.seconds = o.earliest + 0.6 + phase + o.survive;
+    c.seconds = t.condition.earliest + 0.6 + t.phase + o.survive;
   }
   c.pushes.push_back(p);
   return !loop.run(c).fell;
 }
 
+namespace {
+
+// Each entry of `v` once (what `name` lists: the option that gave it).
+template <class T, class Name>
+void requireDistinct(const std::vector<T>& v, const char* option, Name name) {
+  if (v.empty()) throw std::invalid_argument(std::string("EnvelopeOptions: ") + option + ": give at least one");
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (name(v[i]) == name(v[j]))
+        throw std::invalid_argument(std::string("EnvelopeOptions: ") + option + ": " + name(v[i]) + " is given twice");
+}
+
+}  // namespace
+
 std::vector<EnvelopeTask> envelopeTasks(const EnvelopeOptions& o) {
   if (!(o.resolution > 0.0) || !(o.max_impulse > o.resolution))
     throw std::invalid_argument("EnvelopeOptions: need resolution > 0 and max_impulse > resolution");
+  requireDistinct(o.conditions, "conditions", [](const EnvelopeCondition& c) { return c.name; });
+  requireDistinct(o.directions, "directions", [](LoopPush::Direction d) { return std::string(directionName(d)); });
+  requireDistinct(o.modes, "configurations", [](BalanceMode m) { return std::string(balanceModeName(m)); });
+  requireDistinct(o.phases, "phases", [](double ph) { return std::to_string(ph); });
+  for (LoopPush::Direction d : o.directions)
+    if (d == LoopPush::Direction::Left)
+      throw std::invalid_argument("EnvelopeOptions: directions: left is not an envelope direction "
+                                  "(support, swing, forward, backward)");
   std::vector<EnvelopeTask> tasks;
-  for (LoopPush::Direction d : {LoopPush::Direction::Support, LoopPush::Direction::Swing}) {
-    if (o.include_fixed) tasks.push_back({"fixed", d, 0.0});
-    for (BalanceMode m : o.modes)
-      for (double ph : o.phases) tasks.push_back({balanceModeName(m), d, ph});
-  }
+  for (std::size_t ci = 0; ci < o.conditions.size(); ++ci)
+    for (LoopPush::Direction d : o.directions) {
+      if (o.include_fixed && ci == 0) tasks.push_back({EnvelopeCondition{"", 0.0, 0.0}, "fixed", d, 0.0});
+      for (BalanceMode m : o.modes)
+        for (double ph : o.phases) tasks.push_back({o.conditions[ci], balanceModeName(m), d, ph});
+    }
   return tasks;
 }
 
@@ -245,11 +304,12 @@ int envelopeCellSteps(const EnvelopeOptions& o) {
 EnvelopeCell envelopeCell(ClosedLoop& loop, const EnvelopeTask& t, const EnvelopeOptions& o,
                           const std::function<void()>& tick) {
   EnvelopeCell cell;
+  cell.condition = t.condition.name;
   cell.configuration = t.configuration;
-  cell.direction = t.direction == LoopPush::Direction::Support ? "support" : "swing";
+  cell.direction = directionName(t.direction);
   cell.phase_s = t.phase;
   auto survives = [&](double J) {
-    const bool s = survivesPush(loop, t.configuration, t.direction, t.phase, J, o);
+    const bool s = survivesPush(loop, t, J, o);
     ++cell.runs;
     if (tick) tick();
     return s;
@@ -301,77 +361,136 @@ std::string toJson(const PushWalkMetrics& m) {
   return s.str();
 }
 
-std::string envelopeJson(const Envelope& e) {
-  std::map<std::string, std::map<std::string, std::vector<const EnvelopeCell*>>> by;
-  std::vector<std::string> order;
+namespace {
+
+// What the envelope's tables iterate over, in the cells' order: configurations (the fixed pose first when it
+// ran), directions, and the phases of the walking configurations (sorted: the table's columns).
+struct EnvelopeAxes {
+  std::vector<std::string> conditions, configurations, directions;
+  std::vector<double> phases;
+};
+
+EnvelopeAxes axesOf(const Envelope& e) {
+  EnvelopeAxes a;
+  a.conditions = e.conditions();
+  auto add = [](std::vector<std::string>& v, const std::string& x) {
+    if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
+  };
   for (const EnvelopeCell& c : e.cells) {
-    if (!by.count(c.configuration)) order.push_back(c.configuration);
-    by[c.configuration][c.direction].push_back(&c);
+    add(a.configurations, c.configuration);
+    add(a.directions, c.direction);
+    if (c.configuration != "fixed" && std::find(a.phases.begin(), a.phases.end(), c.phase_s) == a.phases.end())
+      a.phases.push_back(c.phase_s);
   }
+  std::sort(a.phases.begin(), a.phases.end());
+  return a;
+}
+
+/// The cells of one row of a condition's table (the fixed pose's under every condition).
+std::vector<const EnvelopeCell*> rowCells(const Envelope& e, const std::string& condition,
+                                          const std::string& configuration, const std::string& direction) {
+  std::vector<const EnvelopeCell*> out;
+  for (const EnvelopeCell& c : e.cells)
+    if (c.configuration == configuration && c.direction == direction &&
+        (c.condition.empty() || c.condition == condition))
+      out.push_back(&c);
+  return out;
+}
+
+}  // namespace
+
+double envelopeRatio(const Envelope& e, const std::string& numerator, const std::string& condition,
+                     const std::string& direction) {
+  const double open = e.mean("open", direction, condition);
+  return open > 0.0 ? e.mean(numerator, direction, condition) / open : NAN;
+}
+
+std::string envelopeJson(const Envelope& e) {
+  const EnvelopeAxes a = axesOf(e);
   std::ostringstream s;
   s << "{";
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    s << (i ? ",\n " : "\n ") << "\"" << order[i] << "\": {";
-    int d = 0;
-    for (const char* dir : {"support", "swing"}) {
-      s << (d++ ? ", " : "") << "\"" << dir << "\": {";
-      const auto& cells = by[order[i]][dir];
-      for (std::size_t k = 0; k < cells.size(); ++k) {
-        char key[16];
-        std::snprintf(key, sizeof key, "%.2f", cells[k]->phase_s);
-        s << (k ? ", " : "") << "\"" << key << "\": " << jsonMetric(cells[k]->max_impulse_ns);
+  for (std::size_t ci = 0; ci < a.conditions.size(); ++ci) {
+    s << (ci ? ",\n " : "\n ") << "\"" << a.conditions[ci] << "\": {";
+    for (std::size_t i = 0; i < a.configurations.size(); ++i) {
+      s << (i ? ",\n  " : "\n  ") << "\"" << a.configurations[i] << "\": {";
+      for (std::size_t d = 0; d < a.directions.size(); ++d) {
+        s << (d ? ", " : "") << "\"" << a.directions[d] << "\": {";
+        const auto cells = rowCells(e, a.conditions[ci], a.configurations[i], a.directions[d]);
+        for (std::size_t k = 0; k < cells.size(); ++k) {
+          char key[16];
+          std::snprintf(key, sizeof key, "%.2f", cells[k]->phase_s);
+          s << (k ? ", " : "") << "\"" << key << "\": " << jsonMetric(cells[k]->max_impulse_ns);
+        }
+        s << "}";
       }
       s << "}";
     }
-    s << "}";
+    s << "\n }";
   }
   s << "\n}\n";
   return s.str();
 }
 
 std::string envelopeMarkdown(const Envelope& e) {
-  std::vector<double> phases;
-  std::vector<std::string> configs;
-  for (const EnvelopeCell& c : e.cells) {
-    if (c.configuration != "fixed" && std::find(phases.begin(), phases.end(), c.phase_s) == phases.end())
-      phases.push_back(c.phase_s);
-    if (std::find(configs.begin(), configs.end(), c.configuration) == configs.end())
-      configs.push_back(c.configuration);
-  }
-  std::sort(phases.begin(), phases.end());
+  const EnvelopeAxes a = axesOf(e);
   std::ostringstream s;
-  char buf[64];
-  s << "| configuration | direction |";
-  for (double p : phases) {
-    std::snprintf(buf, sizeof buf, " %.2f s |", p);
-    s << buf;
-  }
-  s << " mean |\n|---|---|";
-  for (std::size_t i = 0; i < phases.size(); ++i) s << "---|";
-  s << "---|\n";
-  for (const std::string& cfg : configs)
-    for (const char* dir : {"support", "swing"}) {
-      s << "| " << cfg << " | " << dir << " |";
-      for (double p : phases) {
-        double v = -1.0;
-        for (const EnvelopeCell& c : e.cells)
-          if (c.configuration == cfg && c.direction == dir && (cfg == "fixed" || c.phase_s == p)) v = c.max_impulse_ns;
-        std::snprintf(buf, sizeof buf, " %.2f |", v);
+  char buf[96];
+  for (const std::string& cond : a.conditions) {
+    s << (cond == a.conditions.front() ? "" : "\n") << "### " << cond << "\n\n| configuration | direction |";
+    for (double p : a.phases) {
+      std::snprintf(buf, sizeof buf, " %.2f s |", p);
+      s << buf;
+    }
+    s << " mean |\n|---|---|";
+    for (std::size_t i = 0; i < a.phases.size(); ++i) s << "---|";
+    s << "---|\n";
+    for (const std::string& cfg : a.configurations)
+      for (const std::string& dir : a.directions) {
+        s << "| " << cfg << " | " << dir << " |";
+        const auto cells = rowCells(e, cond, cfg, dir);
+        for (double p : a.phases) {
+          double v = -1.0;
+          for (const EnvelopeCell* c : cells)
+            if (cfg == "fixed" || c->phase_s == p) v = c->max_impulse_ns;
+          std::snprintf(buf, sizeof buf, " %.2f |", v);
+          s << buf;
+        }
+        std::snprintf(buf, sizeof buf, " %.2f |\n", e.mean(cfg, dir, cond));
         s << buf;
       }
-      std::snprintf(buf, sizeof buf, " %.2f |\n", e.mean(cfg, dir));
-      s << buf;
+    // Against the fixed pose: how much the walking robot takes relative to the one that only stands.
+    if (std::find(a.configurations.begin(), a.configurations.end(), "fixed") != a.configurations.end()) {
+      s << "\nmean / fixed pose's mean in the same direction:\n\n| configuration |";
+      for (const std::string& dir : a.directions) s << " " << dir << " |";
+      s << " all |\n|---|";
+      for (std::size_t i = 0; i <= a.directions.size(); ++i) s << "---|";
+      s << "\n";
+      for (const std::string& cfg : a.configurations) {
+        if (cfg == "fixed") continue;
+        s << "| " << cfg << " |";
+        std::vector<std::string> cols = a.directions;
+        cols.push_back("");
+        for (const std::string& dir : cols) {
+          const double f = e.mean("fixed", dir, cond);
+          std::snprintf(buf, sizeof buf, " %.2f |", f > 0.0 ? e.mean(cfg, dir, cond) / f : NAN);
+          s << buf;
+        }
+        s << "\n";
+      }
     }
-  const double open = e.mean("open"), both = e.mean("both");
-  if (open > 0.0) {
-    std::snprintf(buf, sizeof buf, "\nboth / open (mean over phases and directions): %.2f", both / open);
-    s << buf;
-    for (const char* dir : {"support", "swing"}) {
-      const double o = e.mean("open", dir);
-      std::snprintf(buf, sizeof buf, "; %s: %.2f", dir, o > 0.0 ? e.mean("both", dir) / o : 0.0);
+    for (const char* num : {"both", "full"}) {
+      if (e.mean("open", "", cond) <= 0.0 ||
+          std::find(a.configurations.begin(), a.configurations.end(), num) == a.configurations.end())
+        continue;
+      std::snprintf(buf, sizeof buf, "\n%s / open (mean over phases and directions): %.2f", num,
+                    envelopeRatio(e, num, cond));
       s << buf;
+      for (const std::string& dir : a.directions) {
+        std::snprintf(buf, sizeof buf, "; %s: %.2f", dir.c_str(), envelopeRatio(e, num, cond, dir));
+        s << buf;
+      }
+      s << "\n";
     }
-    s << "\n";
   }
   return s.str();
 }

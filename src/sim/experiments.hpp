@@ -26,13 +26,26 @@
 //   * delays: runs of consecutive cycles in which the step-timing rule delayed the exchange for the same
 //     reason: {time_s of the first, cycles, reason: edge-bound | halfway-rule | cap-reached}.
 //
-// The envelope: for each configuration (open, avc, timing, both) the largest impulse of a 0.1 s push at
-// the torso CoM height survived (bisection, resolution ≤ 0.05 N·s), toward the support-leg side and toward
-// the swing side, `phase` s after the first support exchange at or after `earliest`; plus the fixed-pose
-// standing robot (no controller; pushed at 0.5 s; the same value for every phase, "support" = toward −y,
-// "swing" = toward +y — the standing robot is symmetric). Survival: no fall within `survive` s after the
-// push. Each cell (configuration × direction × phase) is one run of the push-sweep (experiment_sweeps.hpp):
-// the cells run in parallel on the sweep's thread pool, or sharded across machines.
+// The envelope: for each walking condition (walking on the spot: "spot"; walking forward at V m/s from t = 0:
+// "walk_V"), each configuration (every BalanceMode of kBalanceModes: open, avc, timing, both, full) and each
+// direction the largest impulse of a 0.1 s push at the torso CoM height survived (bisection, resolution
+// ≤ 0.05 N·s), `phase` s after the first support exchange at or after the condition's `earliest`. Directions
+// are relative to the ground-truth torso heading at the push start (LoopPush): lateral toward the support-leg
+// side ("support") or the swing side ("swing"), sagittal along the heading ("forward") or against it
+// ("backward"). Plus the fixed-pose standing robot (no controller; pushed at 0.5 s; the same value for every
+// phase; "support" = toward −y, "swing" = toward +y — the standing robot is symmetric laterally, not
+// sagittally, so forward and backward are measured each). The fixed pose is independent of the condition: its
+// cells run once (EnvelopeCell::condition empty) and are reported under every condition. Survival: no fall
+// within `survive` s after the push. Each cell (condition × configuration × direction × phase) is one run of
+// the push-sweep (experiment_sweeps.hpp): the cells run in parallel on the sweep's thread pool, or sharded
+// across machines.
+//
+// The walking condition's `earliest` (kWalkConditionEarliest = 4.0 s): the planner ramps the request up at
+// 0.3 m/s² (0.67 s to 0.2 m/s), the ground-truth speed follows later (the CoM lags the plan): the stride-centred
+// mean of the torso's forward speed of a walk at 0.2 m/s from standing is within 10 % of the request from 1.02 s
+// (both) / 1.07 s (open) on, and stays within 0.19–0.21 m/s (measured on 8 s pushless runs, the window of
+// velocityRecoveryTime). 4.0 s leaves the gait (step timing, sway) 3 s more to settle; the prefix is shared by
+// a cell's runs (resume points), so it costs little.
 #pragma once
 
 #include "closed_loop.hpp"
@@ -132,12 +145,27 @@ PushWalkMetrics pushWalkOnSpot(ClosedLoop& loop, BalanceMode mode, const PushWal
 
 // ------------------------------------------------------------------ the push envelope
 
+/// What the robot does before and after an envelope push.
+struct EnvelopeCondition {
+  std::string name = "spot";  ///< "spot" | "walk_V" (V as %g): the key in envelope.json
+  double vx = 0.0;            ///< m/s; 0: walk on the spot, else the Velocity request (vx, 0, 0) from t = 0
+  double earliest = 2.5;      ///< s, the triggering exchange is the first at or after this
+};
+inline constexpr double kSpotConditionEarliest = 2.5;  ///< s, as the paper's push (2.5 s)
+inline constexpr double kWalkConditionEarliest = 4.0;  ///< s, walking steadily by then (see above)
+/// "spot" or "walk_V" with V in (0, 0.5] m/s → the condition; throws std::invalid_argument naming --conditions.
+EnvelopeCondition parseEnvelopeCondition(const std::string& name);
+/// spot, walk_0.2.
+std::vector<EnvelopeCondition> defaultEnvelopeConditions();
+
 /// | name       | unit | default                  | meaning                                        |
 /// |------------|------|--------------------------|------------------------------------------------|
 /// | phases     | s    | 0, 0.05, 0.10, 0.15, 0.20 | push start after the support exchange         |
 /// | resolution | N·s  | 0.05                     | bisection stops when hi − lo ≤ resolution      |
 /// | max_impulse| N·s  | 8                        | search ceiling                                 |
-/// | earliest   | s    | 2.5                      | the triggering exchange is the first at/after  |
+/// | conditions |      | spot, walk_0.2           | walking conditions (their own `earliest`)      |
+/// | directions |      | support, swing, forward, backward | push directions (not left)            |
+/// | modes      |      | kBalanceModes            | configurations                                 |
 /// | survive    | s    | 3.0                      | no fall within this after the push start       |
 /// | threads    | –    | 0                        | worker threads (0: std::thread::hardware_concurrency) |
 /// | progress   | bool | true                     | progress bar on stderr                         |
@@ -145,19 +173,21 @@ struct EnvelopeOptions {
   std::vector<double> phases{0.0, 0.05, 0.10, 0.15, 0.20};
   double resolution = 0.05;
   double max_impulse = 8.0;
-  double earliest = 2.5;
+  std::vector<EnvelopeCondition> conditions = defaultEnvelopeConditions();
+  std::vector<LoopPush::Direction> directions{LoopPush::Direction::Support, LoopPush::Direction::Swing,
+                                              LoopPush::Direction::Forward, LoopPush::Direction::Backward};
   double survive = 3.0;
   int threads = 0;
   bool progress = true;
   bool include_fixed = true;
-  std::vector<BalanceMode> modes{BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
-                                 BalanceMode::Both};
+  std::vector<BalanceMode> modes{kBalanceModes.begin(), kBalanceModes.end()};
   WalkingEngine::Parameters engine;
 };
 
 struct EnvelopeCell {
+  std::string condition;      ///< spot | walk_V; empty for the fixed pose (the same under every condition)
   std::string configuration;  ///< fixed | open | avc | timing | both | full
-  std::string direction;      ///< support | swing
+  std::string direction;      ///< support | swing | forward | backward
   double phase_s = 0.0;
   double max_impulse_ns = 0.0;  ///< largest impulse survived (lower bisection bound)
   double fall_impulse_ns = 0.0; ///< smallest impulse that fell (upper bound; max_impulse if none)
@@ -168,18 +198,25 @@ struct Envelope {
   std::vector<EnvelopeCell> cells;
   double wall_seconds = 0.0;
   int runs = 0;
-  /// Mean of max_impulse_ns over the cells of one configuration (and direction, if not empty).
-  double mean(const std::string& configuration, const std::string& direction = "") const;
+  /// Mean of max_impulse_ns over the cells of one configuration (and direction, and condition, if not empty;
+  /// the fixed pose's cells, of no condition, count under every condition).
+  double mean(const std::string& configuration, const std::string& direction = "",
+              const std::string& condition = "") const;
+  /// The conditions of the cells, in their order (the fixed pose's none left out).
+  std::vector<std::string> conditions() const;
 };
 
 /// One cell of the envelope.
 struct EnvelopeTask {
-  std::string configuration;  ///< fixed | open | avc | timing | both | full
+  EnvelopeCondition condition;  ///< ignored (name empty) for the fixed pose
+  std::string configuration;    ///< fixed | open | avc | timing | both | full
   LoopPush::Direction direction;
   double phase;
 };
-/// The cells in their fixed order: for each direction (support, swing) the fixed pose (if included), then
-/// each configuration of o.modes with each phase of o.phases. Throws on a bad resolution / max_impulse.
+/// The cells in their fixed order: for each condition of o.conditions, for each direction of o.directions,
+/// the fixed pose (if included; under the first condition only: it does not depend on it), then each
+/// configuration of o.modes with each phase of o.phases. Throws std::invalid_argument on a bad resolution /
+/// max_impulse, no or repeated conditions, directions, configurations or phases, or the direction left.
 std::vector<EnvelopeTask> envelopeTasks(const EnvelopeOptions& o);
 /// The bisection of one cell on `loop`; `tick` after each simulated push.
 EnvelopeCell envelopeCell(ClosedLoop& loop, const EnvelopeTask& t, const EnvelopeOptions& o,
@@ -187,9 +224,8 @@ EnvelopeCell envelopeCell(ClosedLoop& loop, const EnvelopeTask& t, const Envelop
 /// The most pushes one cell's bisection takes (scales the progress bar).
 int envelopeCellSteps(const EnvelopeOptions& o);
 
-/// Does the robot survive a push of `impulse` N·s? (one run; exposed for tests and tools)
-bool survivesPush(ClosedLoop& loop, const std::string& configuration, LoopPush::Direction direction,
-                  double phase, double impulse, const EnvelopeOptions& o);
+/// Does the robot survive the push of cell `t` with `impulse` N·s? (one run; exposed for tests and tools)
+bool survivesPush(ClosedLoop& loop, const EnvelopeTask& t, double impulse, const EnvelopeOptions& o);
 /// Every cell on the sweep's thread pool (o.threads, o.progress), in envelopeTasks order.
 Envelope pushEnvelope(const SimParameters& sim, const EnvelopeOptions& o);
 
@@ -198,8 +234,15 @@ Envelope pushEnvelope(const SimParameters& sim, const EnvelopeOptions& o);
 /// metrics.json fragments with the keys (an object without the surrounding scenario keys).
 std::string toJson(const TiltReleaseMetrics& m);
 std::string toJson(const PushWalkMetrics& m);
-/// envelope.json: {configuration: {direction: {phase_s: max_impulse_ns}}}.
+/// envelope.json: {condition: {configuration: {direction: {phase_s: max_impulse_ns}}}}, the conditions,
+/// configurations and directions in the cells' order; the fixed pose under every condition as
+/// "fixed": {direction: {"0.00": max_impulse_ns}}.
 std::string envelopeJson(const Envelope& e);
-/// A Markdown table (rows: configuration × direction, columns: phases, mean) and the both/open ratios.
+/// Per condition: a Markdown table (rows: configuration × direction, columns: phases, mean); the ratios
+/// mean / the fixed pose's mean in the same direction (rows: configuration, columns: directions, all); the
+/// both / open and full / open ratios of the means (all directions, then each).
 std::string envelopeMarkdown(const Envelope& e);
+/// mean(numerator) / mean(open) under `condition` over all directions; NaN without open (or open 0).
+double envelopeRatio(const Envelope& e, const std::string& numerator, const std::string& condition,
+                     const std::string& direction = "");
 }  // namespace naowalk::sim

@@ -4,8 +4,8 @@
 # shards that do not belong together are refused with a clear message.
 #
 # The grids are small so the test stays short under the sanitizers: push-sweep with one configuration, one
-# phase, a 2 N·s bisection and 1 s survival (3 pushes per cell; 4 cells: 2 in shard 1, 1 each in shards 2
-# and 3); tilt-release without the tilt search, 2 s runs (2 configurations: shard 3 is empty);
+# phase, both conditions, one lateral and one sagittal direction, a 2 N·s bisection and 1 s survival (≤ 4 pushes
+# per cell; 6 cells: the fixed pose swing and forward, then spot and walk_0.2 each swing and forward; 2 per shard); tilt-release without the tilt search, 2 s runs (2 configurations: shard 3 is empty);
 # model-sensitivity with two variants, one impulse and 3 s runs (shard 3 empty); speed-sweep with one configuration,
 # three directions (one cell per shard), 4 s holds and a coarse bisection (2–4 trials per cell). Figures are off:
 # gnuplot's PNGs are not part of the comparison (the merge redraws them from the merged data when they are on).
@@ -45,6 +45,13 @@ expect_error "speed-sweep: --survive (the hold time) must be in [4, 120] s" "$si
 expect_error "--resolution: speed-sweep takes M_S or M_S,RAD_S" "$sim" --scenario speed-sweep --resolution 0.1,0.1,0.1 \
   --out bad
 expect_error "--survive: push-sweep: must be in (0, 10] s" "$sim" --scenario push-sweep --survive 30 --out bad
+expect_error "--directions: push-sweep: 'left' is not support|swing|forward|backward" "$sim" --scenario push-sweep \
+  --directions swing,left --out bad
+expect_error "--directions: forward is given twice" "$sim" --scenario push-sweep --directions forward,forward --out bad
+expect_error "--conditions: 'walk_fast' is not spot or walk_V (V: forward speed in (0, 0.5] m/s)" "$sim" \
+  --scenario push-sweep --conditions spot,walk_fast --out bad
+expect_error "--conditions: walk_0.20 is given twice" "$sim" --scenario push-sweep --conditions walk_0.2,walk_0.20 --out bad
+expect_error "--conditions: 'tilt-release' takes none" "$sim" --scenario tilt-release --conditions spot --out bad
 [ ! -e bad ] || fail "a refused run wrote its output directory"
 
 # sweep NAME ARGS...: the unsharded run into NAME/whole, 3 shards into NAME/shard-K, the merge into NAME/merged;
@@ -67,7 +74,8 @@ sweep() {
   echo "$name: 3 shards merged == unsharded, byte for byte: $(tr '\n' ' ' <"$name".whole.files)($((SECONDS - t0)) s)"
 }
 
-sweep push-sweep --scenario push-sweep --balance both --phases 0.1 --resolution 2 --survive 1 --threads 2
+sweep push-sweep --scenario push-sweep --balance both --phases 0.1 --resolution 2 --survive 1 \
+  --conditions spot,walk_0.2 --directions swing,forward --threads 2
 sweep tilt-release --scenario tilt-release --no-tilt-search --seconds 2 --threads 2
 printf '[default]\n\n[delay 3 cycles]\ntiming.delay_cycles = 3\n' >variants.ini
 sweep model-sensitivity --scenario model-sensitivity --variants variants.ini --scan-impulses 3.0:0.5:3.0 \

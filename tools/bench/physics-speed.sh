@@ -9,8 +9,10 @@
 #         [runtime] snapshots = 0 — the same model and physics, the old way of computing them
 #   new   this tree's naowalk-sim with the default sim_parameters.ini
 # Workloads: a 20 s walk on the spot (`--scenario walk-on-spot --seconds 20 --balance both --no-figures`,
-# the module behind the device socket; the median of REPS runs) and the whole push sweep
-# (`--scenario push-sweep --no-figures`, all cores). Cost = CPU seconds (user + sys of the process and its
+# the module behind the device socket; the median of REPS runs) and the push sweep on the base's grid
+# (`--scenario push-sweep --no-figures`, all cores; this tree with `--conditions spot --directions support,swing`:
+# the base knows neither, issue 14 added walk_0.2, forward and backward; this tree's grid still has the 10 cells
+# of the configuration `full` more, 52 against 42). Cost = CPU seconds (user + sys of the process and its
 # threads, bash's `time`), never wall time. Ratios: (a) base / new — what a user feels; (b) old / new — the
 # same physics, only the solver/runtime settings differ.
 # Outcome equality, old against new: every built-in scenario except the hour-long soak (fell / did not),
@@ -19,7 +21,7 @@
 #
 # Environment: REPS (walk repetitions, default 3), THREADS (push-sweep --threads, default all cores),
 # BASE_COMMIT (default 3643f6b), KEEP=1 keeps the scratch folder. Needs git, cmake, a C++ compiler (ccache
-# if present), and the project's dependencies (tools/install-deps.sh).
+# if present), python3 (reads envelope.json), and the project's dependencies (tools/install-deps.sh).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-"$repo/build"}
@@ -79,7 +81,9 @@ done
 echo "== push sweep, 3 variants (several minutes)" >&2
 declare -A sweep=()
 for v in base old new; do
-  sweep[$v]=$(run "$v" "$scratch/sweep-$v" --scenario push-sweep --no-figures --threads "$threads")
+  grid=()
+  [ "$v" = base ] || grid=(--conditions spot --directions support,swing)  # the base's grid (see above)
+  sweep[$v]=$(run "$v" "$scratch/sweep-$v" --scenario push-sweep --no-figures --threads "$threads" "${grid[@]}")
 done
 
 declare -A wmed=()
@@ -125,17 +129,32 @@ while read -r cfg fell_old tilt_old && read -r _ fell_new tilt_new <&3; do
   [ "$ok" = yes ] || fails=$((fails + 1))
   rows+=("| tilt-release $cfg | fell $fell_old, limit $tilt_old rad | fell $fell_new, limit $tilt_new rad | within 1 % | $ok |")
 done < <(tilts "$scratch/tilt-old/metrics.json") 3< <(tilts "$scratch/tilt-new/metrics.json")
-# push envelope: every cell of envelope.json
-cells() { tr -d '\n ' <"$1" | grep -o '"[a-z]*":{"support":{[^}]*},"swing":{[^}]*}}' |
-  sed -E 's/^"([a-z]*)":\{"support":\{([^}]*)\},"swing":\{([^}]*)\}\}$/\1 support \2\n\1 swing \3/' |
-  awk '{n = split($3, kv, ","); for (i = 1; i <= n; i++) {split(kv[i], p, ":"); gsub(/"/, "", p[1]); print $1, $2, p[1], p[2]}}'; }
+# push envelope: every cell of envelope.json, one "condition configuration direction phase impulse" line each,
+# sorted (the base's layout {configuration: {direction: ...}}, before the conditions of issue 14, is spot's)
+cells() {
+  python3 - "$1" <<'PY' | sort
+import json, sys
+e = json.load(open(sys.argv[1]))
+if "spot" not in e:
+    e = {"spot": e}
+for condition, configurations in e.items():
+    for configuration, directions in configurations.items():
+        for direction, phases in directions.items():
+            for phase, impulse in phases.items():
+                print(condition, configuration, direction, phase, impulse)
+PY
+}
 env_cmp=$(paste -d' ' <(cells "$scratch/sweep-old/envelope.json") <(cells "$scratch/sweep-new/envelope.json") |
-  awk '{if ($1 != $5 || $2 != $6 || $3 != $7) bad++; d = $4 - $8; if (d < 0) d = -d; if (d > 0.01 * $4) bad++;
+  awk '{if ($1 != $6 || $2 != $7 || $3 != $8 || $4 != $9) bad++; d = $5 - $10; if (d < 0) d = -d; if (d > 0.01 * $5) bad++;
         if (d > m) m = d; n++} END {printf "%d %d %g", n, bad + 0, m + 0}')
 read -r ncells badcells maxdiff <<<"$env_cmp"
 [ "$badcells" = 0 ] && [ "$ncells" -gt 0 ] || fails=$((fails + 1))
 rows+=("| push-sweep envelope | $ncells cells | $ncells cells | largest difference $maxdiff N s | $([ "$badcells" = 0 ] && echo yes || echo NO) |")
-base_env=$(cmp -s "$scratch/sweep-base/envelope.json" "$scratch/sweep-new/envelope.json" && echo identical || echo differs)
+# base against new: the cells both have (all of the base's), equal to the last digit?
+base_env=$(join -j1 <(cells "$scratch/sweep-base/envelope.json" | awk '{print $1 "/" $2 "/" $3 "/" $4, $5}' | sort) \
+  <(cells "$scratch/sweep-new/envelope.json" | awk '{print $1 "/" $2 "/" $3 "/" $4, $5}' | sort) |
+  awk -v all="$(cells "$scratch/sweep-base/envelope.json" | wc -l)" '{n++; if ($2 != $3) d++}
+    END {print (n == all && d == 0) ? "identical on the base'"'"'s " n " cells" : "differs (" d + 0 " of " n " shared cells)"}')
 
 echo
 echo "Outcomes, old settings against new (base $base_commit against new: envelope.json $base_env)"

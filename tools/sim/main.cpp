@@ -12,10 +12,12 @@
 //   naowalk-sim --list                    the built-in scenarios
 //   naowalk-sim --scenario tilt-release | push-walk-on-spot | push-sweep | model-sensitivity [--balance B]
 //               [--threads N] [--no-tilt-search] [--phases LIST] [--resolution NS] [--survive S]
+//               [--directions support,swing,forward,backward] [--conditions spot,walk_0.2]
 //               [--variants FILE] [--scan-impulses FROM:STEP:TO] [--shard K/N]
 //               the issue-6 experiments, in process on the closed loop (every configuration unless
 //               --balance); tilt-release also bisects the largest recoverable tilt (unless
-//               --no-tilt-search); push-sweep writes envelope.json, envelope.md and envelope.png;
+//               --no-tilt-search); push-sweep (per condition, configuration, push direction and phase
+//               the largest impulse survived) writes envelope.json, envelope.md, envelope.csv and envelope.png;
 //               model-sensitivity reruns tilt-release and push-walk-on-spot for each model variant of
 //               FILE. Each is a sweep (src/sim/experiment_sweeps.hpp): --shard K/N runs part K of N of its
 //               run list and writes a shard directory instead of the outputs
@@ -205,7 +207,8 @@ int main(int argc, char** argv) {
       ("survive", po::value<double>(), "push-sweep: survived = no fall within this after the push [s] (default 3); "
        "speed-sweep: the hold time [s] (default 30)")
       ("directions", po::value<std::string>(), "speed-sweep: walking directions, comma-separated (default forward,"
-       "backward,left,right,turn_left,turn_right)")
+       "backward,left,right,turn_left,turn_right); push-sweep: push directions (default support,swing,forward,backward: "
+       "lateral toward the support / swing foot, along / against the torso heading)")
       ("variants", po::value<std::string>(), "model-sensitivity: the variants file (default tools/experiments/model-variants.ini)")
       ("scan-impulses", po::value<std::string>(), "model-sensitivity: impulses tried FROM:STEP:TO [N s] (default 2.0:0.1:4.0)")
       ("no-tilt-search", "tilt-release: skip the bisection for the largest recoverable tilt")
@@ -213,7 +216,9 @@ int main(int argc, char** argv) {
       ("calibrate", po::value<int>()->implicit_value(6),
        "joint-response: calibrate the leg servos on the real-joint fits first (N iterations, default 6) and "
        "print the sim_parameters.ini sections")
-      ("conditions", po::value<std::string>(), "joint-response: conditions to run, comma-separated (default air,standing)")
+      ("conditions", po::value<std::string>(), "joint-response: conditions to run, comma-separated (default air,standing); "
+       "push-sweep: walking conditions (default spot,walk_0.2: on the spot, pushed after 2.5 s; forward at V m/s "
+       "with walk_V, V in (0, 0.5], pushed after 4 s)")
       ("stiffnesses", po::value<std::string>(), "joint-response: stiffnesses, comma-separated (default 0.8,1.0)")
       ("video", po::value<std::string>(), "render the run headless into this .mp4 (30 fps of simulated time; ffmpeg)")
       ("camera", po::value<std::string>()->default_value("follow"), "video/frames camera: follow | side | front")
@@ -304,7 +309,18 @@ int main(int argc, char** argv) {
         x.survive = vm["survive"].as<double>();
         if (!(x.survive > 0.0)) throw std::invalid_argument("--survive: must be > 0 s");
       }
-      if (vm.count("directions")) {
+      if (vm.count("directions") && name == "push-sweep") {
+        std::stringstream in(vm["directions"].as<std::string>());
+        for (std::string d; std::getline(in, d, ',');) {
+          LoopPush::Direction p;
+          if (!parsePushDirection(d, p) || p == LoopPush::Direction::Left)
+            throw std::invalid_argument("--directions: push-sweep: '" + d + "' is not support|swing|forward|backward");
+          for (LoopPush::Direction seen : x.push_directions)
+            if (seen == p) throw std::invalid_argument("--directions: " + d + " is given twice");
+          x.push_directions.push_back(p);
+        }
+        if (x.push_directions.empty()) throw std::invalid_argument("--directions: give at least one direction");
+      } else if (vm.count("directions")) {
         std::stringstream in(vm["directions"].as<std::string>());
         for (std::string d; std::getline(in, d, ',');) {
           WalkDirection w;
@@ -315,6 +331,17 @@ int main(int argc, char** argv) {
           x.directions.push_back(w);
         }
         if (x.directions.empty()) throw std::invalid_argument("--directions: give at least one direction");
+      }
+      if (vm.count("conditions")) {
+        if (name != "push-sweep") throw std::invalid_argument("--conditions: '" + name + "' takes none (push-sweep, joint-response do)");
+        std::stringstream in(vm["conditions"].as<std::string>());
+        for (std::string c; std::getline(in, c, ',');) {
+          const std::string canonical = parseEnvelopeCondition(c).name;  // throws on a bad name
+          for (const std::string& seen : x.conditions)
+            if (seen == canonical) throw std::invalid_argument("--conditions: " + c + " is given twice");
+          x.conditions.push_back(canonical);
+        }
+        if (x.conditions.empty()) throw std::invalid_argument("--conditions: give at least one condition");
       }
       x.variants_path = vm.count("variants") ? vm["variants"].as<std::string>() : std::string(NAOWALK_SIM_VARIANTS_PATH);
       if (vm.count("scan-impulses")) x.scan = parseImpulseScan(vm["scan-impulses"].as<std::string>());
