@@ -244,6 +244,7 @@ class PushSweep final : public Sweep {
     r.set("phase_s", c.phase_s);
     r.set("max_impulse_ns", c.max_impulse_ns);
     r.set("fall_impulse_ns", c.fall_impulse_ns);
+    r.set("fell_unpushed", c.fell_unpushed ? "true" : "false");
     r.set("runs", static_cast<double>(c.runs));
     return r;
   }
@@ -265,6 +266,7 @@ Envelope envelopeOf(const std::vector<SweepResult>& results) {
     c.phase_s = r.number("phase_s");
     c.max_impulse_ns = r.number("max_impulse_ns");
     c.fall_impulse_ns = r.number("fall_impulse_ns");
+    c.fell_unpushed = r.text("fell_unpushed") == "true";
     c.runs = static_cast<int>(r.number("runs"));
     env.runs += c.runs;
     env.cells.push_back(c);
@@ -304,8 +306,9 @@ void pushSweepReport(const std::vector<SweepResult>& results, const Fields&, con
           for (const EnvelopeCell& cell : env.cells)
             if (cell.configuration == c && cell.direction == dir && (cell.condition.empty() || cell.condition == cond) &&
                 (c == "fixed" || cell.phase_s == ph))
-              v = cell.max_impulse_ns;
-          dat << "," << v;
+              v = cell.fell_unpushed ? NAN : cell.max_impulse_ns;
+          if (std::isnan(v)) dat << ",NaN";  // fell before the push: gnuplot leaves the point out
+          else dat << "," << v;
         }
         dat << "\n";
       }
@@ -334,8 +337,8 @@ void pushSweepReport(const std::vector<SweepResult>& results, const Fields&, con
   int idx = 0;
   for (const std::string& cond : conditions)
     for (const std::string& dir : directions)
-      plot += "set title '" + cond + ": " +
-              (dir == "support" || dir == "swing" ? "toward the " + dir + " side" : dir) + "'\nplot for [i=2:" +
+      plot += "set title '" + cond + ": " +  // noenhanced: the _ of walk_0.2 is no subscript
+              (dir == "support" || dir == "swing" ? "toward the " + dir + " side" : dir) + "' noenhanced\nplot for [i=2:" +
               std::to_string(configs.size() + 1) + "] '" + (out / "envelope.csv").string() + "' index " +
               std::to_string(idx++) + " using 1:i with linespoints lw 2\n";
   plot += "unset multiplot\n";

@@ -212,11 +212,11 @@ double Envelope::mean(const std::string& configuration, const std::string& direc
   int n = 0;
   for (const EnvelopeCell& c : cells)
     if (c.configuration == configuration && (direction.empty() || c.direction == direction) &&
-        (condition.empty() || c.condition.empty() || c.condition == condition)) {
+        (condition.empty() || c.condition.empty() || c.condition == condition) && !c.fell_unpushed) {
       s += c.max_impulse_ns;
       ++n;
     }
-  return n > 0 ? s / n : 0.0;
+  return n > 0 ? s / n : NAN;
 }
 
 std::vector<std::string> Envelope::conditions() const {
@@ -226,7 +226,8 @@ std::vector<std::string> Envelope::conditions() const {
   return out;
 }
 
-bool survivesPush(ClosedLoop& loop, const EnvelopeTask& t, double impulse, const EnvelopeOptions& o) {
+bool survivesPush(ClosedLoop& loop, const EnvelopeTask& t, double impulse, const EnvelopeOptions& o,
+                  bool* fell_unpushed) {
   LoopConfig c;
   c.engine = o.engine;
   c.record_trace = false;
@@ -259,7 +260,10 @@ bool survivesPush(ClosedLoop& loop, const EnvelopeTask& t, double impulse, const
     c.seconds = t.condition.earliest + 0.6 + t.phase + o.survive;
   }
   c.pushes.push_back(p);
-  return !loop.run(c).fell;
+  const LoopResult r = loop.run(c);
+  if (fell_unpushed)
+    *fell_unpushed = r.fell && (r.applied_pushes.empty() || r.fall_time <= r.applied_pushes.front().first + 1e-9);
+  return !r.fell;
 }
 
 namespace {
@@ -308,8 +312,9 @@ EnvelopeCell envelopeCell(ClosedLoop& loop, const EnvelopeTask& t, const Envelop
   cell.configuration = t.configuration;
   cell.direction = directionName(t.direction);
   cell.phase_s = t.phase;
+  bool fell_unpushed = false;
   auto survives = [&](double J) {
-    const bool s = survivesPush(loop, t, J, o);
+    const bool s = survivesPush(loop, t, J, o, &fell_unpushed);
     ++cell.runs;
     if (tick) tick();
     return s;
@@ -317,10 +322,16 @@ EnvelopeCell envelopeCell(ClosedLoop& loop, const EnvelopeTask& t, const Envelop
   // Bracket: grow from 1 N·s by doubling, then bisect (assumes survival is monotonic in J; the
   // reported value is the largest impulse seen to survive below the first fall).
   double lo = 0.0, hi = std::min(1.0, o.max_impulse);
-  while (survives(hi)) {
+  bool survived = survives(hi);
+  // A fall before the push ends the cell: every impulse falls the same way (the runs are one until the push),
+  // and 0 N·s would read as "survives no push".
+  cell.fell_unpushed = fell_unpushed;
+  if (cell.fell_unpushed) return cell;
+  while (survived) {
     lo = hi;
     if (hi >= o.max_impulse) break;
     hi = std::min(2.0 * hi, o.max_impulse);
+    survived = survives(hi);
   }
   if (lo < hi) {
     while (hi - lo > o.resolution) {
@@ -386,6 +397,16 @@ EnvelopeAxes axesOf(const Envelope& e) {
   return a;
 }
 
+/// A table entry: "%.2f", "–" for no number (NaN: nothing to average or divide by).
+std::string numberText(double v) {
+  if (std::isnan(v)) return "–";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+std::string impulseText(const EnvelopeCell& c) { return c.fell_unpushed ? "fell" : numberText(c.max_impulse_ns); }
+
 /// The cells of one row of a condition's table (the fixed pose's under every condition).
 std::vector<const EnvelopeCell*> rowCells(const Envelope& e, const std::string& condition,
                                           const std::string& configuration, const std::string& direction) {
@@ -402,7 +423,7 @@ std::vector<const EnvelopeCell*> rowCells(const Envelope& e, const std::string& 
 double envelopeRatio(const Envelope& e, const std::string& numerator, const std::string& condition,
                      const std::string& direction) {
   const double open = e.mean("open", direction, condition);
-  return open > 0.0 ? e.mean(numerator, direction, condition) / open : NAN;
+  return open > 0.0 ? e.mean(numerator, direction, condition) / open : NAN;  // NaN > 0 is false
 }
 
 std::string envelopeJson(const Envelope& e) {
@@ -419,7 +440,7 @@ std::string envelopeJson(const Envelope& e) {
         for (std::size_t k = 0; k < cells.size(); ++k) {
           char key[16];
           std::snprintf(key, sizeof key, "%.2f", cells[k]->phase_s);
-          s << (k ? ", " : "") << "\"" << key << "\": " << jsonMetric(cells[k]->max_impulse_ns);
+          s << (k ? ", " : "") << "\"" << key << "\": " << (cells[k]->fell_unpushed ? "null" : jsonMetric(cells[k]->max_impulse_ns));
         }
         s << "}";
       }
@@ -436,6 +457,7 @@ std::string envelopeMarkdown(const Envelope& e) {
   std::ostringstream s;
   char buf[96];
   for (const std::string& cond : a.conditions) {
+    bool fell = false;  // some cell's walk fell before its push
     s << (cond == a.conditions.front() ? "" : "\n") << "### " << cond << "\n\n| configuration | direction |";
     for (double p : a.phases) {
       std::snprintf(buf, sizeof buf, " %.2f s |", p);
@@ -449,15 +471,15 @@ std::string envelopeMarkdown(const Envelope& e) {
         s << "| " << cfg << " | " << dir << " |";
         const auto cells = rowCells(e, cond, cfg, dir);
         for (double p : a.phases) {
-          double v = -1.0;
+          const EnvelopeCell* cell = nullptr;
           for (const EnvelopeCell* c : cells)
-            if (cfg == "fixed" || c->phase_s == p) v = c->max_impulse_ns;
-          std::snprintf(buf, sizeof buf, " %.2f |", v);
-          s << buf;
+            if (cfg == "fixed" || c->phase_s == p) cell = c;
+          s << " " << (cell ? impulseText(*cell) : "–") << " |";
         }
-        std::snprintf(buf, sizeof buf, " %.2f |\n", e.mean(cfg, dir, cond));
-        s << buf;
+        s << " " << numberText(e.mean(cfg, dir, cond)) << " |\n";
+        for (const EnvelopeCell* c : cells) fell = fell || c->fell_unpushed;
       }
+    if (fell) s << "\nfell: the robot fell before the push, walking unpushed (no envelope; left out of the means)\n";
     // Against the fixed pose: how much the walking robot takes relative to the one that only stands.
     if (std::find(a.configurations.begin(), a.configurations.end(), "fixed") != a.configurations.end()) {
       s << "\nmean / fixed pose's mean in the same direction:\n\n| configuration |";
@@ -472,23 +494,17 @@ std::string envelopeMarkdown(const Envelope& e) {
         cols.push_back("");
         for (const std::string& dir : cols) {
           const double f = e.mean("fixed", dir, cond);
-          std::snprintf(buf, sizeof buf, " %.2f |", f > 0.0 ? e.mean(cfg, dir, cond) / f : NAN);
-          s << buf;
+          s << " " << numberText(f > 0.0 ? e.mean(cfg, dir, cond) / f : NAN) << " |";
         }
         s << "\n";
       }
     }
     for (const char* num : {"both", "full"}) {
-      if (e.mean("open", "", cond) <= 0.0 ||
+      if (!(e.mean("open", "", cond) > 0.0) ||
           std::find(a.configurations.begin(), a.configurations.end(), num) == a.configurations.end())
         continue;
-      std::snprintf(buf, sizeof buf, "\n%s / open (mean over phases and directions): %.2f", num,
-                    envelopeRatio(e, num, cond));
-      s << buf;
-      for (const std::string& dir : a.directions) {
-        std::snprintf(buf, sizeof buf, "; %s: %.2f", dir.c_str(), envelopeRatio(e, num, cond, dir));
-        s << buf;
-      }
+      s << "\n" << num << " / open (mean over phases and directions): " << numberText(envelopeRatio(e, num, cond));
+      for (const std::string& dir : a.directions) s << "; " << dir << ": " << numberText(envelopeRatio(e, num, cond, dir));
       s << "\n";
     }
   }

@@ -191,6 +191,9 @@ struct EnvelopeCell {
   double phase_s = 0.0;
   double max_impulse_ns = 0.0;  ///< largest impulse survived (lower bisection bound)
   double fall_impulse_ns = 0.0; ///< smallest impulse that fell (upper bound; max_impulse if none)
+  /// The walk fell before the push (then the cell is one run; both impulses 0): the configuration does not
+  /// walk this condition. JSON null, "fell" in the table, left out of the means.
+  bool fell_unpushed = false;
   int runs = 0;
 };
 
@@ -199,7 +202,8 @@ struct Envelope {
   double wall_seconds = 0.0;
   int runs = 0;
   /// Mean of max_impulse_ns over the cells of one configuration (and direction, and condition, if not empty;
-  /// the fixed pose's cells, of no condition, count under every condition).
+  /// the fixed pose's cells, of no condition, count under every condition; fell_unpushed cells do not); NaN
+  /// if no cell counts.
   double mean(const std::string& configuration, const std::string& direction = "",
               const std::string& condition = "") const;
   /// The conditions of the cells, in their order (the fixed pose's none left out).
@@ -225,7 +229,9 @@ EnvelopeCell envelopeCell(ClosedLoop& loop, const EnvelopeTask& t, const Envelop
 int envelopeCellSteps(const EnvelopeOptions& o);
 
 /// Does the robot survive the push of cell `t` with `impulse` N·s? (one run; exposed for tests and tools)
-bool survivesPush(ClosedLoop& loop, const EnvelopeTask& t, double impulse, const EnvelopeOptions& o);
+/// `fell_unpushed` (if given): it fell before the push was applied.
+bool survivesPush(ClosedLoop& loop, const EnvelopeTask& t, double impulse, const EnvelopeOptions& o,
+                  bool* fell_unpushed = nullptr);
 /// Every cell on the sweep's thread pool (o.threads, o.progress), in envelopeTasks order.
 Envelope pushEnvelope(const SimParameters& sim, const EnvelopeOptions& o);
 
@@ -236,7 +242,7 @@ std::string toJson(const TiltReleaseMetrics& m);
 std::string toJson(const PushWalkMetrics& m);
 /// envelope.json: {condition: {configuration: {direction: {phase_s: max_impulse_ns}}}}, the conditions,
 /// configurations and directions in the cells' order; the fixed pose under every condition as
-/// "fixed": {direction: {"0.00": max_impulse_ns}}.
+/// "fixed": {direction: {"0.00": max_impulse_ns}}; null: fell before the push (EnvelopeCell::fell_unpushed).
 std::string envelopeJson(const Envelope& e);
 /// Per condition: a Markdown table (rows: configuration × direction, columns: phases, mean); the ratios
 /// mean / the fixed pose's mean in the same direction (rows: configuration, columns: directions, all); the

@@ -5,6 +5,7 @@
 
 #include "../../src/sim/experiments.hpp"
 
+#include <cmath>
 #include <string>
 
 using namespace naowalk;
@@ -105,6 +106,19 @@ TEST_CASE(envelope_json_nests_condition_configuration_direction_phase) {
   CHECK(md.find("| full | 1.00 | 0.75 | 0.90 |") != std::string::npos);
   CHECK(md.find("full / open (mean over phases and directions): 2.00; support: 2.00; forward: 2.00") !=
         std::string::npos);
+}
+
+TEST_CASE(a_walk_that_falls_before_the_push_has_no_envelope) {
+  Envelope e;
+  e.cells = {cell("", "fixed", "support", 0.0, 3.0), cell("walk_0.2", "open", "support", 0.1, 1.0),
+             cell("walk_0.2", "timing", "support", 0.1, 0.0)};
+  e.cells.back().fell_unpushed = true;
+  CHECK(envelopeJson(e).find("\"timing\": {\"support\": {\"0.10\": null}}") != std::string::npos);
+  CHECK(std::isnan(e.mean("timing", "", "walk_0.2")));  // left out of the means: none left
+  const std::string md = envelopeMarkdown(e);
+  CHECK(md.find("| timing | support | fell | – |") != std::string::npos);
+  CHECK(md.find("fell: the robot fell before the push") != std::string::npos);
+  CHECK(md.find("| timing | – |") != std::string::npos);  // no ratio to the fixed pose
 }
 
 NAOWALK_TEST_MAIN()

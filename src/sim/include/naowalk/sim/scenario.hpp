@@ -231,7 +231,7 @@ struct TraceRow {
   double sole_angle = 0.0;         ///< rad, estimated θ
   double avc_offset = 0.0;         ///< m, y_c
   bool exchange = false;           ///< a support exchange happened in this cycle
-  double push_force = 0.0;         ///< N, signed lateral push force (+: toward the robot's left)
+  double push_force = 0.0;         ///< N, signed lateral push force (+: toward the robot's left; sagittal: 0)
   int module_state = -1;           ///< ModuleState, −1 none/unknown
   bool telemetry = false;          ///< the engine telemetry columns are this cycle's
   bool fallen = false;
@@ -240,6 +240,7 @@ struct TraceRow {
 
 struct PushRecord {
   double time = 0.0, impulse = 0.0, force = 0.0, duration = 0.0, height = 0.0;  ///< signed force/impulse: + left
+                                                                                  ///< (lateral), + forward (sagittal)
   std::string direction;
 };
 
