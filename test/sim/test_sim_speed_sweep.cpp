@@ -45,10 +45,11 @@ TEST_CASE(directions_requests_and_configurations) {
   CHECK_EQ(directionBound(WalkDirection::TurnRight, box), box.turn);
   // The configurations the engine names, in enum order.
   const std::vector<BalanceMode> modes = allBalanceModes();
-  CHECK_EQ(modes.size(), 4u);
-  if (modes.size() == 4) {
+  CHECK_EQ(modes.size(), kBalanceModes.size());  // open, avc, timing, both, full (c7c01ad added full)
+  if (modes.size() == 5) {
     CHECK(modes[0] == BalanceMode::Open);
     CHECK(modes[3] == BalanceMode::Both);
+    CHECK(modes[4] == BalanceMode::Full);
   }
 }
 
