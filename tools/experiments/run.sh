@@ -4,10 +4,10 @@
 # Builds naowalk-sim, runs the joint identification (joint-response) and the CoM phase comparison (com-phase.sh),
 # tilt-release (open, avc), push-walk-on-spot at 3 N·s (all four configurations), the speed sweep (open, both) and
 # a 30 s forward walk at 0.3 m/s (issue 13),
-# the push envelope (push-sweep) and the model sensitivity (model-sensitivity over the variants of
+# the push envelope (push-sweep: 204 cells, ~6 min on 2 cores) and the model sensitivity (model-sensitivity over the variants of
 # tools/experiments/model-variants.ini), each a sweep on all cores, copies the metrics and the figures next to
 # the document (tools/experiments/results/, tools/experiments/figures/), and renders the frame sheets and videos
-# (film.sh, ~1 min), and the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh). About 15 min
+# (film.sh, ~1 min), and the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh). About 20 min
 # on 2 cores.
 # Across machines: run the sweeps with --shard K/N and merge them (README "Sweeps on many machines").
 set -euo pipefail
