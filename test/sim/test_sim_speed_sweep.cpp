@@ -45,7 +45,7 @@ TEST_CASE(directions_requests_and_configurations) {
   CHECK_EQ(directionBound(WalkDirection::TurnRight, box), box.turn);
   // The configurations the engine names, in enum order.
   const std::vector<BalanceMode> modes = allBalanceModes();
-  CHECK_EQ(modes.size(), kBalanceModes.size());  // open, avc, timing, both, full (c7c01ad added full)
+  CHECK_EQ(modes.size(), 5u);
   if (modes.size() == 5) {
     CHECK(modes[0] == BalanceMode::Open);
     CHECK(modes[3] == BalanceMode::Both);
