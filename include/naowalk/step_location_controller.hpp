@@ -50,7 +50,7 @@
 // | gain              | –    | 0.5     | share of the predicted capture-point error moved into the footstep, [0, 2] |
 // | deadzone_sagittal | m    | 0.02    | |e_x| below this moves nothing; above, the excess counts, [0, 0.2]    |
 // | deadzone_lateral  | m    | 0.02    | the same for the outward e_y, [0, 0.2]                               |
-// | max_sagittal      | m    | 0.08    | largest |Δu_x|, [0, 0.2] (the step box limits the target further)    |
+// | max_sagittal      | m    | 0.04    | largest |Δu_x|, [0, 0.2] (the step box limits the target further)    |
 // | max_outward       | m    | 0.10    | largest outward Δu_y, [0, 0.2]                                       |
 // | max_rate          | m/s  | 1.0     | largest change of Δu per second (per axis), (0, 10]                   |
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
@@ -80,7 +80,7 @@ class StepLocationController {
     double gain = 0.5;
     double deadzone_sagittal = 0.02;
     double deadzone_lateral = 0.02;
-    double max_sagittal = 0.08;
+    double max_sagittal = 0.04;
     double max_outward = 0.10;
     double max_rate = 1.0;
     double window = 0.16;

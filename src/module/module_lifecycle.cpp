@@ -230,8 +230,12 @@ void LocomotionModule::Impl::compute() noexcept {
       // The step-timing controller's verdict (Eqs. 12–14, outer-edge pivot): the CoM will not rebound even
       // from the sole's outer edge. N consecutive verdicts declare the fall before the tilt shows it; this
       // cycle's engine command still goes out, the protective blend starts from it next cycle.
+      // With step location (`full`) the verdict is not final: a step placed at the capture point can still
+      // catch the robot (walking at 0.2 m/s, a 3 N·s push declared a fall this way the step would have caught),
+      // so there only the tilt declares the fall.
       if (const Telemetry* tel = engine->telemetry()) {
-        not_recoverable_cycles = tel->timing.not_recoverable ? not_recoverable_cycles + 1 : 0;
+        const bool verdict = tel->timing.not_recoverable && !usesStepLocation(tel->balance);
+        not_recoverable_cycles = verdict ? not_recoverable_cycles + 1 : 0;
         if (tel->timing.not_recoverable) flags |= kFlagNotRecoverable;
         if (params.fall_not_recoverable_cycles > 0 &&
             not_recoverable_cycles >= params.fall_not_recoverable_cycles) {

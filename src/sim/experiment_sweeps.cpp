@@ -193,7 +193,7 @@ ConfigurationSweep pushWalkSweep(const ExperimentCliOptions& o) {
   f.insert(f.end(), common.begin(), common.end());
   return ConfigurationSweep(
       "push-walk-on-spot",
-      modesOf(o, {BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming, BalanceMode::Both}), o.sim,
+      modesOf(o, {kBalanceModes.begin(), kBalanceModes.end()}), o.sim,
       std::move(f), [p](ClosedLoop& loop, BalanceMode m, LoopResult& r) {
         const PushWalkMetrics pm = pushWalkOnSpot(loop, m, p, &r);
         char line[160];

@@ -46,7 +46,7 @@
 // | watchdog_poll | s | 0.0005 | watchdog polling period (the hold goes out within deadline + poll) |
 // | fall_angle | rad | 0.8 | torso tilt (larger of abs(roll), abs(pitch)) beyond which the robot counts as falling |
 // | fall_cycles | – | 5 | consecutive cycles beyond fall_angle before the fallen state is entered |
-// | fall_not_recoverable_cycles | – | 5 | consecutive cycles the step-timing controller flags "not recoverable" (Telemetry::timing.not_recoverable) before the fallen state is entered; 0 disables |
+// | fall_not_recoverable_cycles | – | 5 | consecutive cycles the step-timing controller flags "not recoverable" (Telemetry::timing.not_recoverable) before the fallen state is entered (not in `full`, where a capture step may still catch it); 0 disables |
 // | fallen_stiffness | 0..1 | 0.1 | stiffness of the protective posture |
 // | fallen_blend_time | s | 0.2 | blend from the last command into the protective posture |
 // | period_tolerance | – | 0.1 | relative period mismatch (measured vs. engine cycle_time) that is reported |
