@@ -94,6 +94,8 @@ AngularVelocityController::AngularVelocityController(const Parameters& p)
     : params_(p), bounds_(p.bounds) {
   const char* who = "AngularVelocityController";
   require(finite(p.gain) && p.gain >= 0.0 && p.gain <= 10.0, who, "gain", "in [0, 10] m/rad");
+  require(finite(p.standing_gain) && p.standing_gain >= 0.0 && p.standing_gain <= 10.0, who, "standing_gain",
+          "in [0, 10] m/rad");
   require(finite(p.max_offset) && p.max_offset >= 0.0 && p.max_offset <= 0.2, who, "max_offset",
           "in [0, 0.2] m");
   require(finite(p.rate_time) && p.rate_time >= 0.0 && p.rate_time <= 1.0, who, "rate_time", "in [0, 1] s");
@@ -134,7 +136,8 @@ AngularVelocityOutput AngularVelocityController::update(const AngularVelocityInp
   // the lead gives the FZMP shift the phase paper §4.1 describes.
   const double rate = finite(in.sole_angle_rate) ? in.sole_angle_rate : 0.0;
   const double lead = in.walking ? params_.walking_rate_time : params_.rate_time;
-  out.raw_offset = in.enabled ? -params_.gain * (theta + lead * rate) : 0.0;
+  const double gain = in.walking ? params_.gain : params_.standing_gain;
+  out.raw_offset = in.enabled ? -gain * (theta + lead * rate) : 0.0;
   out.offset = std::clamp(out.raw_offset, -params_.max_offset, params_.max_offset);
   out.offset_limited = out.offset != out.raw_offset;
 

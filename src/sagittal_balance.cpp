@@ -23,6 +23,7 @@ SagittalBalance::SagittalBalance(const Parameters& p) : p_(p) {
   require(in(p.hip_gain, -1.0, 1.0), "hip_gain", "in [-1, 1] rad/(rad/s)");
   require(in(p.gyro_time_constant, 0.0, 1.0), "gyro_time_constant", "in [0, 1] s");
   require(in(p.max_offset, 0.0, 0.5), "max_offset", "in [0, 0.5] rad");
+  require(in(p.push_gain_scale, 0.0, 10.0), "push_gain_scale", "in [0, 10]");
 }
 
 SagittalBalance::Output SagittalBalance::update(const Input& in) noexcept {
@@ -37,8 +38,9 @@ SagittalBalance::Output SagittalBalance::update(const Input& in) noexcept {
   out.filtered_rate = filtered_;
   if (!p_.enabled) return out;
   const double e = ok ? in.pitch - in.pitch_ref : 0.0;
-  const double ankle = p_.ankle_gain * filtered_ + p_.ankle_angle_gain * e;
-  const double hip = p_.hip_gain * filtered_;
+  const double s = in.push_detected ? p_.push_gain_scale : 1.0;
+  const double ankle = s * (p_.ankle_gain * filtered_ + p_.ankle_angle_gain * e);
+  const double hip = s * p_.hip_gain * filtered_;
   out.ankle = std::clamp(ankle, -p_.max_offset, p_.max_offset);
   out.hip = std::clamp(hip, -p_.max_offset, p_.max_offset);
   out.limited = out.ankle != ankle || out.hip != hip;

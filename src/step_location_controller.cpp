@@ -35,6 +35,8 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
           "in [0, 0.2] m");
   require(std::isfinite(p.max_rate) && p.max_rate > 0.0 && p.max_rate <= 10.0, "max_rate", "in (0, 10] m/s");
   require(std::isfinite(p.window) && p.window >= 0.0 && p.window <= 1.0, "window", "in [0, 1] s");
+  require(std::isfinite(p.com_shift) && p.com_shift >= 0.0 && p.com_shift <= 1.0, "com_shift", "in [0, 1]");
+  require(std::isfinite(p.push_error) && p.push_error > 0.0, "push_error", "> 0 m");
   require(std::isfinite(p.after_switch) && p.after_switch >= 0.0 && p.after_switch <= 0.2, "after_switch",
           "in [0, 0.2] s");
   omega_ = std::sqrt(p.gravity / p.com_height);
@@ -43,6 +45,7 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
 void StepLocationController::reset() noexcept {
   correction_.setZero();
   step_begin_ = -1.0;
+  push_ = false;
 }
 
 StepLocationController::Output StepLocationController::update(const Input& in) noexcept {
@@ -50,6 +53,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   if (in.step_begin != step_begin_) {  // a new step is planned from its own target
     step_begin_ = in.step_begin;
     correction_.setZero();
+    push_ = false;
     out.changed = true;  // the previous step's correction is not this step's
   }
   const bool valid = finite(in.measured_com) && finite(in.measured_velocity) && finite(in.commanded_com) &&
@@ -58,12 +62,15 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   if (!in.active || !valid || !(in.time_to_switch > -p_.after_switch) || in.time_to_switch > p_.window) {
     out.frozen = true;
     out.correction = correction_;
+    out.push_detected = push_;
     return out;
   }
   // e = (ξ_measured − ξ_commanded)·e^{ωΔt}: the capture-point gap carried to the exchange (header).
   const Eigen::Vector2d xi_m = in.measured_com + in.measured_velocity / omega_;
   const Eigen::Vector2d xi_c = in.commanded_com + in.commanded_velocity / omega_;
   out.error = (xi_m - xi_c) * std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
+  push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error;
+  out.push_detected = push_;
 
   Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);
   // Lateral: outward is +y for a left swing foot, −y for a right one.

@@ -362,8 +362,15 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
   in.active = single && usesStepLocation(balance_) && !telemetry_.estimate.anyFault();
   telemetry_.location = location_.update(in);
   if (single && telemetry_.location.changed) {
-    planner_.relocateCurrentStep(t, telemetry_.location.correction);
+    const Pose2 support = current.supportFoot();
+    const Pose2 before = support.relative(current.swing_target);
+    const Pose2 after = planner_.relocateCurrentStep(t, telemetry_.location.correction);
     planner_.update(t, planUntil(t));
+    // The commanded CoM moves with the foot along the support foot's x by com_shift of the relocation.
+    const Eigen::Vector2d d = Eigen::Rotation2Dd(support.theta) *
+                              Eigen::Vector2d(params_.location.com_shift * (after.x - before.x), 0.0);
+    state_x_.x() += d.x();
+    state_y_.x() += d.y();
   }
   telemetry_.location_target = current.supportFoot().relative(current.swing_target);
 }
@@ -511,7 +518,8 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   updateOdometry(est);
 
   // 8. Sagittal gyro balance on the legs that carry the robot (both in double support, never the swing leg).
-  telemetry_.sagittal = sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T});
+  const bool push = usesStepLocation(balance_) && telemetry_.location.push_detected;
+  telemetry_.sagittal = sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T, push});
   const bool left_loaded = phase != Support::Right, right_loaded = phase != Support::Left;
   for (const auto& [loaded, hip, ankle] : {std::tuple{left_loaded, Joint::LHipPitch, Joint::LAnklePitch},
                                          std::tuple{right_loaded, Joint::RHipPitch, Joint::RAnklePitch}}) {

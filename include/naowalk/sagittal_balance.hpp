@@ -24,7 +24,12 @@
 // | hip_gain           | rad/(rad/s) | 0.05  | support HipPitch per filtered pitch rate, [−1, 1]         |
 // | gyro_time_constant | s         | 0.0     | low-pass of the pitch rate, [0, 1] (0: none)             |
 // | max_offset         | rad       | 0.15    | limit of each offset, [0, 0.5]                           |
+// | push_gain_scale    | –         | 2.0     | both gains × this while Input::push_detected, [0, 10]   |
 // | enabled            | –         | true    | false: offsets 0 (the engine's `open` configuration keeps it on: see walking_engine.hpp) |
+// Push gain: while the engine reports a push (the step location controller saw a capture-point error beyond push_error in this step, `full`), the
+// gains are scaled by push_gain_scale. Measured on the calibrated simulated Nao: gains 0.1 throughout lift the push
+// envelope (on the spot forward 3.18 → 3.64 N·s, backward 1.64 → 1.74), but cost the field walk (forward 0.3 m/s
+// walked at 0.233 instead of 0.301 m/s, turning 2 rad/s fell); scaled only during a recovery they do neither.
 #pragma once
 
 namespace naowalk {
@@ -37,6 +42,7 @@ class SagittalBalance {
     double hip_gain = 0.05;
     double gyro_time_constant = 0.0;
     double max_offset = 0.15;
+    double push_gain_scale = 2.0;
     bool enabled = true;
   };
 
@@ -45,6 +51,7 @@ class SagittalBalance {
     double pitch_rate = 0.0;   ///< bias-corrected torso pitch rate ω_y [rad/s]
     double pitch_ref = 0.0;    ///< commanded torso pitch [rad]
     double dt = 0.01;          ///< s since the last update
+    bool push_detected = false;  ///< a recovery is under way: gains × push_gain_scale
   };
 
   struct Output {

@@ -35,6 +35,13 @@
 // * Rate limit: the swing foot is commanded along a Bezier from its lift-off pose to the target
 //   (swing_foot_trajectory.hpp); a target that jumps makes the commanded foot jump by the same amount times
 //   the progress of the swing. max_rate bounds that to max_rate·T per cycle.
+// * com_shift: when the foot moves sagittally the commanded CoM (the MPC's state) moves along by half the
+//   relocation. Without it a robot pushed backward while walking at 0.2 m/s stepped back while its commanded
+//   CoM walked on: 0.15 m ahead of the real one after 1 s, the torso pitched back and it fell (envelope walking
+//   at 0.2 m/s, swing side: 0.83 → 0.89 of the fixed pose; on the spot forward 1.41 → 1.47).
+// * push_detected: an error of more than push_error (0.12 m) is a push, not the gait's own lag (undisturbed
+//   walking at 0.3 m/s or turning at 2 rad/s reaches |e| ≈ 0.10 m); the engine raises the sagittal gyro
+//   balance gains for the rest of that step (sagittal_balance.hpp push_gain_scale).
 // * Frozen after the exchange of the pendulum origin (Δt_switch ≤ 0): the ZMP reference is already on the
 //   swing foot there; moving it then shifts the reference under a foot that carries the robot.
 //
@@ -53,6 +60,8 @@
 // | max_sagittal      | m    | 0.04    | largest |Δu_x|, [0, 0.2] (the step box limits the target further)    |
 // | max_outward       | m    | 0.10    | largest outward Δu_y, [0, 0.2]                                       |
 // | max_rate          | m/s  | 1.0     | largest change of Δu per second (per axis), (0, 10]                   |
+// | com_shift         | –    | 0.5     | share of a sagittal relocation also applied to the commanded CoM (engine), [0, 1] |
+// | push_error        | m    | 0.12    | |e| beyond this counts as a push (Output::push_detected), > 0            |
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
 #pragma once
 
@@ -85,6 +94,8 @@ class StepLocationController {
     double max_rate = 1.0;
     double window = 0.16;
     double after_switch = 0.0;
+    double com_shift = 0.5;
+    double push_error = 0.12;
   };
 
   struct Input {
@@ -106,6 +117,7 @@ class StepLocationController {
     bool frozen = false;      ///< outside the window, past the switch, or inactive: Δu held
     bool rate_limited = false;
     bool saturated = false;   ///< a max_* bound was applied
+    bool push_detected = false;  ///< |e| exceeded push_error in this step (latched until the next step)
   };
 
   StepLocationController();
@@ -124,6 +136,7 @@ class StepLocationController {
   double omega_;
   Eigen::Vector2d correction_ = Eigen::Vector2d::Zero();
   double step_begin_ = -1.0;
+  bool push_ = false;
 };
 
 }  // namespace naowalk

@@ -51,7 +51,8 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("estimator.velocity_time_constant", p.estimator.velocity_time_constant, "s", "measured CoM velocity low-pass");
   v("estimator.stuck_cycles", p.estimator.stuck_cycles, "cycles", "identical IMU frames that flag a stuck IMU");
   v("estimator.sole_angle_source", p.estimator.sole_angle_source, "-", "sole angle from 0 = torso roll (paper), 1 = support sole (kinematic)");
-  v("avc.gain", p.avc.gain, "m/rad", "K_c of Eq. 7 (paper: 0.5)");
+  v("avc.gain", p.avc.gain, "m/rad", "K_c of Eq. 7 while walking (paper: 0.5)");
+  v("avc.standing_gain", p.avc.standing_gain, "m/rad", "K_c of Eq. 7 while standing");
   v("avc.max_offset", p.avc.max_offset, "m", "limit of the offset y_c");
   v("avc.rate_time", p.avc.rate_time, "s", "standing: y_c = -K_c (theta + rate_time dtheta/dt); 0 = Eq. 7");
   v("avc.walking_rate_time", p.avc.walking_rate_time, "s", "the same while walking (0: Eq. 7)");
@@ -71,6 +72,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("sagittal.hip_gain", p.sagittal.hip_gain, "rad/(rad/s)", "support HipPitch per filtered pitch rate");
   v("sagittal.gyro_time_constant", p.sagittal.gyro_time_constant, "s", "low-pass of the pitch rate");
   v("sagittal.max_offset", p.sagittal.max_offset, "rad", "limit of each sagittal offset");
+  v("sagittal.push_gain_scale", p.sagittal.push_gain_scale, "-", "gains x this while a push is being recovered");
   v("sagittal.enabled", p.sagittal.enabled, "-", "pitch gyro feedback at the support ankle and hip on/off");
   v("location.gain", p.location.gain, "-", "share of the capture-point error at the switch moved into the step");
   v("location.deadzone_sagittal", p.location.deadzone_sagittal, "m", "sagittal error below this moves nothing");
@@ -80,6 +82,8 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("location.max_rate", p.location.max_rate, "m/s", "largest change of the correction per second");
   v("location.window", p.location.window, "s", "act only this long before the switch of the pendulum origin");
   v("location.after_switch", p.location.after_switch, "s", "keep acting this long after the switch");
+  v("location.com_shift", p.location.com_shift, "-", "share of a sagittal relocation applied to the commanded CoM");
+  v("location.push_error", p.location.push_error, "m", "capture-point error at the switch that counts as a push");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");
 }

@@ -147,10 +147,10 @@ TEST_CASE(socket_closed_mid_walk_reconnects_to_a_safe_stand_without_a_jump) {
   if (starts.size() == 2) {
     const int n = static_cast<int>(std::lround(simModuleParameters().ramp_time / 0.01));
     const Jump j = reconnectJump(r, starts[1], n);
-    // + 2 mrad: after the ramp the default configuration's balance feedback (full: the angular-velocity
-    // controller shifts the standing CoM) moves the commands by up to 4.5 mrad per cycle (measured; open loop:
-    // within 1 mrad of the ramp step). A jump is tens of mrad.
-    CHECK_LE(j.max_step, j.ramp_step + 2e-3);
+    // + 3 mrad: after the ramp the default configuration's balance feedback (full: the angular-velocity
+    // controller shifts the standing CoM) moves the commands by up to 5.4 mrad per cycle against a ramp step of
+    // 3.2 (measured; open loop: within 1 mrad of the ramp step). A jump is tens of mrad.
+    CHECK_LE(j.max_step, j.ramp_step + 3e-3);
     CHECK_LT(j.boundary, 0.1);  // the ramp starts at the measured pose, where the held command left the joints
   }
 }

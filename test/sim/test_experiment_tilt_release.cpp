@@ -77,16 +77,16 @@ TEST_CASE(tilt_release_angular_velocity_control) {
   std::printf("avc:  %s  (target: reduction >= %.2f, settle <= %.2f s)\n", toJson(m).c_str(), kTargetReduction,
               kTargetSettle);
   CHECK(!m.fell);
-  // Calibrated joints: 0.73 (rigid servos: 0.79) — the target is missed by 0.07; the controller was tuned
-  // on the rigid model's lag (issue 14 retunes it on this one).
-  CHECK_GE(m.first_rebound_reduction, 0.70);
+  // Calibrated joints, standing gain 0.8 and lead 0.1 s (issue 14): 1.0, no rebound, settled in 0.32 s. With the
+  // paper's 0.5 and the rigid model's lead 0.2 s: 0.73 and 0.57 s (rigid servos: 0.79).
+  CHECK_GE(m.first_rebound_reduction, 0.88);  // the paper's real-robot figure
   CHECK_GE(m.settle_time_s, 0.0);
-  CHECK_LE(m.settle_time_s, kTargetSettle);  // measured 0.57 s
-  CHECK_LE(m.oscillations, 3);               // open loop: 3
+  CHECK_LE(m.settle_time_s, 0.5);            // measured 0.32 s (paper: 1.25 s)
+  CHECK_LE(m.oscillations, 1);               // open loop: 3
 }
 
 TEST_CASE(tilt_release_meets_the_targets_at_other_tilts) {
-  // Measured on the calibrated joints at seed 1: 1.0 (no rebound) at 0.05 rad, 0.78 at 0.15 rad. 0.2 rad is now
+  // Measured on the calibrated joints at seed 1: 1.0 (no rebound) at 0.05 rad, 0.82 at 0.15 rad. 0.2 rad is now
   // beyond the largest tilt the controller recovers from (0.17 rad, largest_recoverable_tilt; rigid servos:
   // 0.28): its yield carries the robot over the edge. Left to issue 14.
   for (double tilt : {0.05, 0.15}) {
@@ -103,15 +103,15 @@ TEST_CASE(tilt_release_meets_the_targets_at_other_tilts) {
 
 TEST_CASE(the_phase_lead_is_what_damps_the_rebound) {
   // Eq. 7 alone (rate_time 0) on the same robot: the proportional yield comes about half a rocking period late
-  // (the lag plus the MPC's response, period ≈ 0.45 s). Calibrated joints: 0.46 and four rebounds, against 0.73
-  // with the lead (rigid servos: 0.24 against 0.79).
+  // (the lag plus the MPC's response, period ≈ 0.45 s). Calibrated joints, standing gain 0.8: 0.68 and four
+  // rebounds, against 1.0 with the lead (gain 0.5: 0.46 against 0.73; rigid servos: 0.24 against 0.79).
   TiltReleaseOptions o;
   const TiltReleaseMetrics lead = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
   o.engine.avc.rate_time = 0.0;
   const TiltReleaseMetrics eq7 = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
   std::printf("avc, Eq. 7 alone: %s\n", toJson(eq7).c_str());
   CHECK(!eq7.fell);
-  CHECK_LT(eq7.first_rebound_reduction, 0.55);
+  CHECK_LT(eq7.first_rebound_reduction, 0.75);
   CHECK_GE(lead.first_rebound_reduction - eq7.first_rebound_reduction, 0.2);
   CHECK_GE(eq7.oscillations, 3);
 }

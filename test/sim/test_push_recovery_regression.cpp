@@ -8,12 +8,12 @@
 //
 // | condition | direction | phase | open survives … falls from | full survives up to | tested |
 // |-----------|-----------|-------|----------------------------|---------------------|--------|
-// | spot      | swing     | 0.05  | 2.6 … 2.7 (to 4.0)         | 3.7                 | 3.2    |
-// | spot      | forward   | 0.05  | 3.1 … 3.2 (to 3.8)         | 3.5                 | 3.35   |
-// | spot      | backward  | 0.00  | 1.5 … 1.6 (to 2.0)         | 1.8                 | 1.7    |
-// | walk_0.2  | support   | 0.00  | 0.8 … 0.9 (falls 0.9–1.3, survives 1.4 once) | 1.9 | 1.1    |
-// | walk_0.2  | swing     | 0.00  | falls 3.4–4.2 (survives 2.9, 3.0, 3.3) | 3.9 (falls 2.6–2.8) | 3.6 |
-// | walk_0.2  | backward  | 0.05  | 2.0 … 2.1 (to 2.6)         | 2.3                 | 2.2    |
+// | spot      | swing     | 0.05  | 2.6 … 2.7 (to 3.8)         | 3.7                 | 3.2    |
+// | spot      | forward   | 0.05  | 3.1 … 3.2 (to 4.2)         | 3.8                 | 3.5    |
+// | spot      | backward  | 0.00  | 1.5 … 1.6 (to 2.0)         | 1.7                 | 1.7    |
+// | walk_0.2  | support   | 0.00  | 0.8 … 0.9 (survives 1.4 and 1.7 once) | 1.7      | 1.1    |
+// | walk_0.2  | swing     | 0.00  | falls 3.4–4.2 (survives 2.9, 3.0, 3.3) | 3.8 (falls 2.6) | 3.6 |
+// | walk_0.2  | backward  | 0.05  | 2.0 … 2.1 (to 2.6)         | 2.2                 | 2.2    |
 #include "check.hpp"
 
 #include "../../src/sim/experiments.hpp"
@@ -50,7 +50,7 @@ void openFallsFullSurvives(const char* condition, LoopPush::Direction d, double 
 
 TEST_CASE(on_the_spot) {
   openFallsFullSurvives("spot", LoopPush::Direction::Swing, 0.05, 3.2);
-  openFallsFullSurvives("spot", LoopPush::Direction::Forward, 0.05, 3.35);
+  openFallsFullSurvives("spot", LoopPush::Direction::Forward, 0.05, 3.5);
   openFallsFullSurvives("spot", LoopPush::Direction::Backward, 0.0, 1.7);
 }
 

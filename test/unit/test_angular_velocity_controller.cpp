@@ -24,10 +24,17 @@ AngularVelocityInput input(double theta, const Eigen::Vector3d& state, double fo
   in.support = side;
   return in;
 }
+// The paper's K_c = 0.5 standing too (the default standing_gain is 0.8), without the standing phase lead.
+AngularVelocityController::Parameters paperGain() {
+  AngularVelocityController::Parameters p;
+  p.standing_gain = p.gain;
+  p.rate_time = 0.0;
+  return p;
+}
 }  // namespace
 
 TEST_CASE(eq7_sign_and_magnitude) {
-  AngularVelocityController avc;
+  AngularVelocityController avc(paperGain());
   const Eigen::Vector3d x(0.0, 0.05, 0.1);  // CoM midway, moving left, on the left foot (y = 0.05)
   // θ = 0.02 rad (leaning toward +y): y_c = −0.5 · 0.02 = −0.01 m.
   AngularVelocityOutput o = avc.update(input(0.02, x));
@@ -52,7 +59,7 @@ TEST_CASE(eq7_makes_the_mpc_yield_toward_the_lean) {
   mp.horizon = 100;
   const PreviewMpc mpc(mp);
   std::vector<double> ref(100, 0.04);
-  AngularVelocityController avc;
+  AngularVelocityController avc(paperGain());
   const Eigen::Vector3d x(0.01, 0.0, 0.0);
   const double theta = 0.03;
   const AngularVelocityOutput o = avc.update(input(theta, x));
@@ -63,13 +70,14 @@ TEST_CASE(eq7_makes_the_mpc_yield_toward_the_lean) {
 }
 
 TEST_CASE(phase_lead_standing_and_eq7_while_walking) {
-  // Standing: y_c = −K_c (θ + rate_time·θ̇); walking: the same with walking_rate_time (0.15 s).
+  // Standing: y_c = −standing_gain (θ + rate_time·θ̇) (0.8, 0.1 s); walking: −gain (θ + walking_rate_time·θ̇)
+  // (0.5, 0.15 s).
   AngularVelocityController avc;
   const Eigen::Vector3d x(0.0, 0.0, 0.0);
   AngularVelocityInput in = input(0.02, x);
   in.sole_angle_rate = -0.5;  // returning toward flat
   AngularVelocityOutput o = avc.update(in);
-  CHECK_NEAR(o.raw_offset, -0.5 * (0.02 + 0.2 * -0.5), 1e-15);  // +0.04 m: the lead reverses the yield
+  CHECK_NEAR(o.raw_offset, -0.8 * (0.02 + 0.1 * -0.5), 1e-15);  // +0.024 m: the lead reverses the yield
   in.walking = true;
   o = avc.update(in);
   CHECK_NEAR(o.raw_offset, -0.5 * (0.02 + 0.15 * -0.5), 1e-15);
@@ -79,14 +87,17 @@ TEST_CASE(phase_lead_standing_and_eq7_while_walking) {
   in.walking = false;
   in.sole_angle_rate = std::numeric_limits<double>::quiet_NaN();  // a bad rate: no lead, θ still used
   o = avc.update(in);
-  CHECK_NEAR(o.raw_offset, -0.01, 1e-15);
+  CHECK_NEAR(o.raw_offset, -0.8 * 0.02, 1e-15);
   AngularVelocityController::Parameters p;
   p.rate_time = -0.1;
   CHECK_THROWS_WITH(AngularVelocityController{p}, std::invalid_argument, "rate_time");
+  p = AngularVelocityController::Parameters{};
+  p.standing_gain = -1.0;
+  CHECK_THROWS_WITH(AngularVelocityController{p}, std::invalid_argument, "standing_gain");
 }
 
 TEST_CASE(offset_limit_disable_and_invalid_inputs) {
-  AngularVelocityController avc;
+  AngularVelocityController avc(paperGain());
   const Eigen::Vector3d x(0.0, 0.0, 0.0);
   AngularVelocityOutput o = avc.update(input(0.3, x));
   CHECK_NEAR(o.raw_offset, -0.15, 1e-15);
@@ -176,7 +187,7 @@ TEST_CASE(phase_bounds_hold_on_a_grid) {
 }
 
 TEST_CASE(fused_state_is_bounded_and_reported) {
-  AngularVelocityController avc;
+  AngularVelocityController avc(paperGain());
   // Left foot at 0.05, commanded CoM already 0.02 outside the centre, leaning right (θ < 0): the yield
   // +0.025 would carry the fed state 0.045 outside the centre and the capture point past the edge.
   const AngularVelocityOutput o = avc.update(input(-0.05, Eigen::Vector3d(0.07, 0.1, 0.0)));

@@ -94,6 +94,7 @@ TEST_CASE(angular_velocity_term_follows_eq7_at_the_engine) {
   // lateral MPC sees the CoM further right and accelerates it toward the lean (+y) — the yielding motion.
   WalkingEngine::Parameters eq7;
   eq7.avc.rate_time = 0.0;  // Eq. 7 alone (the standing phase lead is checked in its own unit test)
+  eq7.avc.standing_gain = eq7.avc.gain;  // at the paper's K_c
   eq7.balance = BalanceMode::Open;
   WalkingEngine open(eq7), avc(eq7);
   avc.setBalanceMode(BalanceMode::AngularVelocity);

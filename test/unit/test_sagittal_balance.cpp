@@ -73,4 +73,16 @@ TEST_CASE(disabled_gives_zero_offsets_and_bad_parameters_are_refused) {
   bad([](SagittalBalance::Parameters& q) { q.max_offset = 1.0; }, "max_offset");
 }
 
+TEST_CASE(a_detected_push_scales_both_gains) {
+  SagittalBalance b;
+  SagittalBalance::Input in{0.1, 0.4, 0.0, 0.01};
+  in.push_detected = true;
+  const SagittalBalance::Output o = b.update(in);
+  CHECK_NEAR(o.ankle, 2.0 * 0.05 * 0.4, 1e-15);  // push_gain_scale 2
+  CHECK_NEAR(o.hip, 2.0 * 0.05 * 0.4, 1e-15);
+  SagittalBalance::Parameters p;
+  p.push_gain_scale = -1.0;
+  CHECK_THROWS_WITH(SagittalBalance{p}, std::invalid_argument, "push_gain_scale");
+}
+
 NAOWALK_TEST_MAIN()

@@ -77,7 +77,7 @@ TEST_CASE(bounds_rate_window_and_new_steps) {
   CHECK_NEAR(o.correction.y(), 0.01, 1e-12);
   CHECK(o.rate_limited);
   for (int k = 0; k < 30; ++k) o = c.update(pushed(c, 0.2, 0.2, 0.1));
-  CHECK_NEAR(o.correction.x(), 0.08, 1e-12);  // max_sagittal
+  CHECK_NEAR(o.correction.x(), 0.04, 1e-12);  // max_sagittal
   CHECK_NEAR(o.correction.y(), 0.10, 1e-12);  // max_outward
   CHECK(o.saturated);
   CHECK(!o.changed);  // at the bound: the plan need not move again
@@ -90,13 +90,13 @@ TEST_CASE(bounds_rate_window_and_new_steps) {
   // Inactive or non-finite: held.
   StepLocationController::Input off = pushed(c, 0.0, 0.0, 0.1);
   off.active = false;
-  CHECK_NEAR(c.update(off).correction.x(), 0.08, 1e-12);
+  CHECK_NEAR(c.update(off).correction.x(), 0.04, 1e-12);
   StepLocationController::Input bad = pushed(c, 0.0, 0.0, 0.1);
   bad.measured_com.x() = kNaN;
   const StepLocationController::Output b = c.update(bad);
   CHECK(b.frozen);
   CHECK(std::isfinite(b.error.x()));
-  CHECK_NEAR(b.correction.x(), 0.08, 1e-12);
+  CHECK_NEAR(b.correction.x(), 0.04, 1e-12);
   // A new step starts from zero and says so (its plan must drop the old correction).
   StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
   next.step_begin = 1.25;
@@ -127,6 +127,22 @@ TEST_CASE(parameters_are_validated_by_name) {
                     "window");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.after_switch = -1.0; })), std::invalid_argument,
                     "after_switch");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.com_shift = 1.5; })), std::invalid_argument,
+                    "com_shift");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_error = 0.0; })), std::invalid_argument,
+                    "push_error");
+}
+
+TEST_CASE(a_push_is_an_error_beyond_push_error_latched_for_the_step) {
+  StepLocationController c;
+  const double grow = std::exp(c.omega() * 0.1);
+  CHECK(!c.update(pushed(c, 0.10 / grow, 0.0, 0.1)).push_detected);  // |e| = 0.10 m: the gait's own lag
+  CHECK(c.update(pushed(c, -0.13 / grow, 0.0, 0.1)).push_detected);  // 0.13 m: a push
+  CHECK(c.update(pushed(c, 0.0, 0.0, 0.1)).push_detected);           // latched ...
+  CHECK(c.update(pushed(c, 0.0, 0.0, 0.0)).push_detected);           // ... past the switch too
+  StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
+  next.step_begin = 1.25;
+  CHECK(!c.update(next).push_detected);  // until the next step
 }
 
 TEST_CASE(lipm_prediction_is_the_closed_form_solution) {

@@ -23,9 +23,10 @@ trap 'rm -rf "$out"' EXIT
 "$sim" --scenario push-sweep --out "$out"/push-sweep
 "$sim" --scenario model-sensitivity --out "$out"/model-sensitivity >/dev/null
 "$sim" --scenario joint-response --out "$out"/joint-response >/dev/null
-# The field walk (issue 13): the speed sweep (open and both) and 30 s forward at 0.3 m/s.
+# The field walk (issue 13): the speed sweep (open, both and the default full) and 30 s forward at 0.3 m/s.
 "$sim" --scenario speed-sweep --balance open --out "$out"/speeds-open >/dev/null
 "$sim" --scenario speed-sweep --balance both --out "$out"/speeds-both >/dev/null
+"$sim" --scenario speed-sweep --balance full --out "$out"/speeds-full >/dev/null
 "$sim" --scenario tools/sim/scenarios/forward-0.3.json --no-figures --out "$out"/forward >/dev/null
 res=tools/experiments/results
 fig=tools/experiments/figures
@@ -43,7 +44,7 @@ cp "$out"/tilt-release/metrics.json "$res"/tilt-release.json
 cp "$out"/push-walk-on-spot/metrics.json "$res"/push-walk-on-spot.json
 cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
 cp "$out"/model-sensitivity/model-sensitivity.md "$res"/
-for c in open both; do
+for c in open both full; do
   cp "$out"/speeds-$c/speeds.md "$res"/speeds-$c.md
   cp "$out"/speeds-$c/speeds.json "$res"/speeds-$c.json
   if [ -f "$out/speeds-$c/speeds.png" ]; then cp "$out/speeds-$c/speeds.png" "$fig"/speeds-$c.png; fi
