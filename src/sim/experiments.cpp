@@ -1,5 +1,6 @@
 // naowalk::sim experiments (issue 6): see experiments.hpp.
 #include "experiments.hpp"
+#include "pace_recovery.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -124,40 +125,10 @@ PushWalkMetrics analysePushWalk(const LoopResult& run, const PushWalkOptions& o,
     else m.delays.push_back({r.time, 1, reason});
   }
 
-  // Per-step duration and one-gait-cycle lateral CoM amplitude.
-  const std::vector<double>& e = run.exchanges;
-  const std::size_t n = e.size();
-  auto amplitude = [&](std::size_t i) {  // over [e_i, e_{i+2})
-    double lo = 1e9, hi = -1e9;
-    for (const LoopRow& r : run.trace)
-      if (r.time >= e[i] && r.time < e[i + 2]) {
-        lo = std::min(lo, r.com.y());
-        hi = std::max(hi, r.com.y());
-      }
-    return hi >= lo ? 0.5 * (hi - lo) : 0.0;
-  };
-  double sum = 0.0;
-  int count = 0;
-  for (std::size_t i = 0; i + 2 < n; ++i)
-    if (e[i] >= 1.0 && e[i + 2] <= o.push_time + 1e-9) {
-      sum += amplitude(i);
-      ++count;
-    }
-  m.nominal_amplitude_m = count > 0 ? sum / count : 0.0;
-  if (run.fell || count == 0) return m;
-  for (std::size_t i = 0; i + 4 < n; ++i) {
-    if (e[i] < o.push_time - 1e-9) continue;
-    bool regular = true;
-    for (std::size_t j = i; j < i + 3 && regular; ++j) {
-      const double d = e[j + 1] - e[j];
-      regular = std::fabs(d - m.nominal_step_s) <= 0.010 + 1e-9 &&
-                std::fabs(amplitude(j) - m.nominal_amplitude_m) <= 0.2 * m.nominal_amplitude_m;
-    }
-    if (regular) {
-      m.pace_recovery_time_s = e[i] - o.push_time;
-      break;
-    }
-  }
+  // The regular pace (pace_recovery.hpp).
+  const PaceRecovery pace = paceRecovery(run.exchanges, run.trace, o.push_time, m.nominal_step_s, run.fell);
+  m.nominal_amplitude_m = pace.nominal_amplitude_m;
+  m.pace_recovery_time_s = pace.recovery_time_s;
   return m;
 }
 

@@ -125,7 +125,7 @@ Scenario soakScenario(double seconds, std::uint64_t seed, const SpeedBox& box) {
   auto uniform = [&draw](double lo, double hi) { return draw.uniform(lo, hi); };
   Scenario s;
   s.name = "soak";
-  s.balance = BalanceMode::Both;  // the configuration the field walk is measured in (issue 13)
+  s.balance = BalanceMode::Full;  // the default configuration, the one the push envelope limits below are of
   s.description = "soak: random walking on the spot, velocity requests in the whole speed box, pauses and "
                   "sub-envelope pushes";
   s.seconds = seconds;
@@ -139,13 +139,21 @@ Scenario soakScenario(double seconds, std::uint64_t seed, const SpeedBox& box) {
     else s.events.push_back(event(t, A::Stop));
     t += uniform(5.0, 20.0);
   }
-  // Pushes: lateral |J| ≤ 0.8 N·s (open loop survives 1.16 N·s at its weakest phase, experiments report §4) or
-  // sagittal |J| ≤ 0.8 N·s, at random times, not closer than 6 s to each other.
+  // Pushes in the four directions of the envelope, up to 80 % of full's weakest cell in that direction over both
+  // conditions and every phase (tools/experiments/results/envelope.md: support 1.53, swing 2.16, forward 2.00,
+  // backward 1.56 N·s), at random times, not closer than 6 s to each other (issue 14 item 7).
+  struct Limit {
+    PushSpec::Direction direction;
+    double impulse;
+  };
+  constexpr Limit kLimits[] = {{PushSpec::Direction::Support, 1.53}, {PushSpec::Direction::Swing, 2.16},
+                               {PushSpec::Direction::Forward, 2.00}, {PushSpec::Direction::Backward, 1.56}};
   for (double t = uniform(6.0, 12.0); t < seconds - 2.0; t += uniform(6.0, 12.0)) {
     PushSpec p;
     p.time = t;
-    p.impulse = uniform(0.3, 0.8) * (uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0);
-    p.direction = uniform(0.0, 1.0) < 0.5 ? PushSpec::Direction::Left : PushSpec::Direction::Forward;
+    const Limit& l = kLimits[std::min<std::size_t>(3, static_cast<std::size_t>(uniform(0.0, 4.0)))];
+    p.impulse = uniform(0.3, 0.8) * l.impulse;
+    p.direction = l.direction;
     p.height = 0.043;  // the torso CoM height, as the envelope was measured
     s.pushes.push_back(p);
   }

@@ -2,6 +2,8 @@
 // summary line. The figures are drawn from the trace by tools/sim/main.cpp.
 #include "naowalk/sim/scenario.hpp"
 
+#include "pace_recovery.hpp"
+
 #include "naowalk/module/locomotion_module.hpp"
 
 #include "walk_velocity.hpp"
@@ -114,6 +116,20 @@ double velocityRecoveryTime(const RunResult& r) {
   return velocityRecoveryTime(r.trace, end, request->vx, request->vy, request->vtheta);
 }
 
+double paceRecoveryTime(const RunResult& r) {
+  if (r.pushes.empty()) return -1.0;
+  const double push = r.pushes.front().time;
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 1; i < r.exchanges.size(); ++i)
+    if (r.exchanges[i - 1] >= 1.0 && r.exchanges[i] <= push) {
+      sum += r.exchanges[i] - r.exchanges[i - 1];
+      ++n;
+    }
+  if (n == 0) return -1.0;
+  return paceRecovery(r.exchanges, r.trace, push, sum / n, r.fell).recovery_time_s;
+}
+
 void writeMetricsJson(const RunResult& r, std::ostream& o) {
   const Scenario& s = r.scenario;
   // Scenario metrics from the trace.
@@ -216,6 +232,8 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
       << ", \"reason\": " << jsonString(d.reason) << "}";
   }
   o << "],\n";
+  const double pace_recovery = paceRecoveryTime(r);
+  o << "  \"pace_recovery_time_s\": " << (pace_recovery < 0.0 ? "null" : jsonNumber(pace_recovery)) << ",\n";
   const double velocity_recovery = velocityRecoveryTime(r);
   o << "  \"velocity_recovery_time_s\": " << (velocity_recovery < 0.0 ? "null" : jsonNumber(velocity_recovery)) << ",\n";
   o << "  \"support_exchanges\": " << r.exchanges.size() << ",\n";

@@ -1,8 +1,11 @@
 // The soak in small (issue 7; the hour-long one is tools/soak.sh): 2 minutes of simulated time, lock-step, random
 // walking on the spot, velocity requests in the engine's whole speed box (issue 13) and pauses, sub-envelope
-// lateral and sagittal pushes, random control-endpoint traffic. Zero falls, zero missed answers, no NaN /
+// pushes in the four directions (issue 14), random control-endpoint traffic. Zero falls, zero missed answers, no NaN /
 // out-of-limit command, the log complete.
 #include "fault_support.hpp"
+
+#include <cmath>
+#include <map>
 
 using namespace faulttest;
 
@@ -38,16 +41,21 @@ TEST_CASE(the_soak_scenario_is_reproducible_and_below_the_envelope) {
                  c = soakScenario(600.0, 6, box());
   CHECK_EQ(a.pushes.size(), b.pushes.size());
   CHECK(a.pushes.size() != c.pushes.size() || a.pushes.front().impulse != c.pushes.front().impulse);
-  int lateral = 0, sagittal = 0;
+  // 30–80 % of full's weakest envelope cell per direction (support 1.53, swing 2.16, forward 2.00, backward 1.56 N·s).
+  std::map<PushSpec::Direction, double> limit{{PushSpec::Direction::Support, 1.53}, {PushSpec::Direction::Swing, 2.16},
+                                              {PushSpec::Direction::Forward, 2.00}, {PushSpec::Direction::Backward, 1.56}};
+  std::map<PushSpec::Direction, int> count;
   for (std::size_t i = 0; i < a.pushes.size(); ++i) {
     CHECK_EQ(a.pushes[i].impulse, b.pushes[i].impulse);
-    CHECK_LE(std::fabs(a.pushes[i].impulse), 0.8);  // below the open-loop envelope (1.16 N s at its weakest)
-    CHECK_GE(std::fabs(a.pushes[i].impulse), 0.3);
+    CHECK(limit.count(a.pushes[i].direction) == 1);
+    const double l = limit[a.pushes[i].direction];
+    CHECK_LE(a.pushes[i].impulse, 0.8 * l);
+    CHECK_GE(a.pushes[i].impulse, 0.3 * l);
     if (i > 0) CHECK_GE(a.pushes[i].time - a.pushes[i - 1].time, 6.0);
-    (a.pushes[i].direction == PushSpec::Direction::Forward ? sagittal : lateral)++;
+    ++count[a.pushes[i].direction];
   }
-  CHECK_GT(lateral, 5);
-  CHECK_GT(sagittal, 5);
+  for (const auto& [d, n] : count) CHECK_GT(n, 3);
+  CHECK_EQ(count.size(), 4u);
   // The velocity requests stay in the speed box and fill it: each axis reaches beyond 3/4 of its limit both ways,
   // and combinations (forward and turning at once) occur.
   const SpeedBox sb = box();

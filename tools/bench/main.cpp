@@ -91,11 +91,11 @@ int main(int argc, char** argv) {
   WalkingEngine::Parameters params;
   const WalkingEngine engine(params);
   std::vector<double> cycle_ns(static_cast<std::size_t>(cycles));  // allocated before any timed cycle
-  const BalanceMode modes[] = {BalanceMode::Open, BalanceMode::AngularVelocity, BalanceMode::StepTiming,
-                               BalanceMode::Both};
-  CycleCost cost[4];
+  const auto& modes = kBalanceModes;
+  constexpr std::size_t kModes = kBalanceModes.size();
+  CycleCost cost[kModes];
   long allocations = 0;
-  for (int m = 0; m < 4; ++m) {
+  for (std::size_t m = 0; m < kModes; ++m) {
     cost[m] = measureConfiguration(modes[m], cycles, cycle_ns);
     allocations += cost[m].allocations;
   }
@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
   }
 
   std::string configurations;
-  for (int m = 0; m < 4; ++m) {
+  for (std::size_t m = 0; m < kModes; ++m) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "%s\"%s\":{\"median\":%.0f,\"p99\":%.0f,\"max\":%.0f,\"allocations\":%ld}",
                   m ? "," : "", balanceModeName(modes[m]), cost[m].median, cost[m].p99, cost[m].max,

@@ -326,6 +326,11 @@ void writeMetricsJson(const RunResult& r, std::ostream& out);
 /// walk_velocity.hpp velocityRecoveryTime); −1 (JSON null): no push, no or a zero velocity request then (walking
 /// on the spot, standing, move-toward), a fall, or never within the trace.
 double velocityRecoveryTime(const RunResult& r);
+/// metrics.json "pace_recovery_time_s" (issue 6's definition, src/sim/pace_recovery.hpp): from the first push until
+/// the exchange from which three steps are regular again (duration within 10 ms of the mean step before the push,
+/// lateral sway within 20 % of its amplitude before the push); −1 (JSON null): no push, no steps before it, a
+/// fall, or never within the trace.
+double paceRecoveryTime(const RunResult& r);
 /// One summary line (no newline).
 std::string summaryLine(const RunResult& r);
 
