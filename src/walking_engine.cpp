@@ -57,7 +57,6 @@ StepTimingController::Parameters timingParameters(const WalkingEngine::Parameter
   return t;
 }
 
-
 const WalkingEngine::Parameters& validated(const WalkingEngine::Parameters& p) {
   require(finite(p.cycle_time) && p.cycle_time > 0.0 && p.cycle_time <= 0.1,
           "cycle_time must be in (0, 0.1] s, got " + std::to_string(p.cycle_time));
@@ -457,6 +456,8 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   // 3. Step-timing control (paper §4.2): may move this step's exchange, and with it every later step,
   //    one cycle later — before the ZMP preview is sampled, so the preview shifts too.
   timeExchange(now, t);
+  // 3b. Step location (beyond the paper, `full`): may move this step's swing target toward the measured capture
+  //     point; the steps after it are re-planned from the moved foot, again before the preview is sampled.
   locateStep(now, t);
 
   // 4. ZMP reference p_{k+1} .. p_{k+N} (paper-notes.md §1: the column starts one sample ahead).
