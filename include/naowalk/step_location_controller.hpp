@@ -42,8 +42,12 @@
 // * push_detected: an error of more than push_error (0.12 m) is a push, not the gait's own lag (undisturbed
 //   walking at 0.3 m/s or turning at 2 rad/s reaches |e| ≈ 0.10 m); the engine raises the sagittal gyro
 //   balance gains for the rest of that step (sagittal_balance.hpp push_gain_scale).
-// * Frozen after the exchange of the pendulum origin (Δt_switch ≤ 0): the ZMP reference is already on the
-//   swing foot there; moving it then shifts the reference under a foot that carries the robot.
+// * Frozen after the exchange of the pendulum origin (Δt_switch ≤ −after_switch, default 0): the ZMP reference is
+//   already on the swing foot there; moving it then shifts the reference under a foot that carries the robot.
+// * Gain 0.5 and at most 0.04 m sagittally: the measured CoM includes the torso's rotation, which the compliant
+//   joints give back; with gain 1 forward pushes on the spot fell that 0.5 survived, and with 0.08 m a lateral
+//   push while walking at 0.2 m/s (the torso pitches too) stepped 8 cm forward and fell (swing side walking:
+//   0.74 of the fixed pose with 0.08 m, 0.83 with 0.04).
 //
 // Inputs are expressed in the support-foot frame. The measured state is the estimator's, lagged by the
 // command→measurement delay; the caller carries it forward over that lag (lipmPredict) so that both states
@@ -63,6 +67,7 @@
 // | com_shift         | –    | 0.5     | share of a sagittal relocation also applied to the commanded CoM (engine), [0, 1] |
 // | push_error        | m    | 0.12    | |e| beyond this counts as a push (Output::push_detected), > 0            |
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
+// | after_switch      | s    | 0.0     | keep acting this long after the switch, [0, 0.2] (0.03 gained nothing on late swing-side pushes) |
 #pragma once
 
 #include "naowalk/types.hpp"
