@@ -28,6 +28,8 @@ trap 'rm -rf "$out"' EXIT
 "$sim" --scenario speed-sweep --balance both --out "$out"/speeds-both >/dev/null
 "$sim" --scenario speed-sweep --balance full --out "$out"/speeds-full >/dev/null
 "$sim" --scenario tools/sim/scenarios/forward-0.3.json --no-figures --out "$out"/forward >/dev/null
+# Two recovery steps after a forward push (issue 14).
+"$sim" --scenario tools/sim/scenarios/recovery-step.json --no-figures --out "$out"/recovery-step >/dev/null
 res=tools/experiments/results
 fig=tools/experiments/figures
 mkdir -p "$res" "$fig"
@@ -52,6 +54,7 @@ done
 cp "$out"/forward/metrics.json "$res"/forward-0.3.json
 if command -v gnuplot >/dev/null; then
   gnuplot -e "csv='$out/forward/trace.csv'; png='$fig/forward_walk.png'; v=0.3; t0=10; t1=13" tools/experiments/forward_walk.gp
+  gnuplot -e "csv='$out/recovery-step/trace.csv'; png='$fig/recovery_step.png'; t0=2.3; t1=4.0" tools/experiments/recovery_step.gp
 fi
 for f in tilt-release/roll_rate push-walk-on-spot/com_lateral push-walk-on-spot/step_timing push-sweep/envelope; do
   if [ -f "$out/$f.png" ]; then cp "$out/$f.png" "$fig/$(echo "$f" | tr / _).png"; fi
