@@ -347,11 +347,11 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
   // Capture-point step location (step_location_controller.hpp), on the same clock as the timing rule: the
   // error is carried to the jump of the ZMP reference, zmp.lead_time before the touchdown.
   const bool single = current.support != Support::Double && !std::isinf(current.t_end);
+  const Pose2 support = current.supportFoot();
   StepLocationController::Input in;
   in.cycle_time = params_.cycle_time;
   in.step_begin = current.t_begin;
   if (single) {
-    const Pose2 support = current.supportFoot();
     measuredComNow(in.measured_com, in.measured_velocity);
     in.commanded_com = support.toLocal(Eigen::Vector2d(state_x_.x(), state_y_.x()));
     in.commanded_velocity = Eigen::Rotation2Dd(-support.theta) * Eigen::Vector2d(state_x_.y(), state_y_.y());
@@ -361,7 +361,6 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
   in.active = single && usesStepLocation(balance_) && !telemetry_.estimate.anyFault();
   telemetry_.location = location_.update(in);
   if (single && telemetry_.location.changed) {
-    const Pose2 support = current.supportFoot();
     const Pose2 before = support.relative(current.swing_target);
     const Pose2 after = planner_.relocateCurrentStep(t, telemetry_.location.correction);
     planner_.update(t, planUntil(t));
@@ -371,7 +370,7 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
     state_x_.x() += d.x();
     state_y_.x() += d.y();
   }
-  telemetry_.location_target = current.supportFoot().relative(current.swing_target);
+  telemetry_.location_target = support.relative(current.swing_target);
 }
 
 void WalkingEngine::updateOdometry(const EstimatedState& est) noexcept {

@@ -43,6 +43,12 @@ inline constexpr std::array<BalanceMode, 5> kBalanceModes{BalanceMode::Open, Bal
 const char* balanceModeName(BalanceMode m);
 /// Parse "open", "avc", "timing", "both", "full"; returns false (and leaves `out`) on anything else.
 bool parseBalanceMode(const char* text, BalanceMode& out);
+/// The configuration with this enum value (the LoLA/API call's number); false (and `out` left) outside kBalanceModes.
+constexpr bool balanceModeOf(int value, BalanceMode& out) {
+  if (value < 0 || value >= static_cast<int>(kBalanceModes.size())) return false;
+  out = kBalanceModes[static_cast<std::size_t>(value)];
+  return true;
+}
 /// Which controllers a configuration switches on.
 constexpr bool usesAngularVelocityControl(BalanceMode m) {
   return m == BalanceMode::AngularVelocity || m == BalanceMode::Both || m == BalanceMode::Full;

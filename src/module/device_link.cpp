@@ -241,9 +241,9 @@ std::string controlLineFor(const ModuleCommand& c) {
       std::snprintf(buf, sizeof(buf), "move %.17g %.17g %.17g", c.a, c.b, c.c);
       return buf;
     case ApiCall::Balance: {
-      const int m = static_cast<int>(c.a);
-      if (m < 0 || m >= static_cast<int>(kBalanceModes.size())) return "";
-      return std::string("config balance ") + balanceModeName(static_cast<BalanceMode>(m));
+      BalanceMode m;
+      if (!balanceModeOf(static_cast<int>(c.a), m)) return "";
+      return std::string("config balance ") + balanceModeName(m);
     }
     case ApiCall::None: break;
   }

@@ -141,14 +141,9 @@ void LocomotionModule::Impl::apply(const ModuleCommand& c) noexcept {
       break;
     case ApiCall::WalkOnSpot: request = WalkRequest::walkOnSpot(); break;
     case ApiCall::StopMove: request = WalkRequest::stand(); break;
-    case ApiCall::Balance: {
-      const int m = static_cast<int>(c.a);
-      if (m >= 0 && m < static_cast<int>(kBalanceModes.size())) {
-        balance = static_cast<BalanceMode>(m);
-        engine->setBalanceMode(balance);
-      }
+    case ApiCall::Balance:
+      if (balanceModeOf(static_cast<int>(c.a), balance)) engine->setBalanceMode(balance);
       break;
-    }
     case ApiCall::None: break;
   }
 }
