@@ -102,6 +102,7 @@ FootstepPlanner::FootstepPlanner(const Parameters& p) : p_(p) {
   require(in(p.max_acceleration_x, 0.0, 100.0), "max_acceleration_x", "in [0, 100] m/s^2");
   require(in(p.max_acceleration_y, 0.0, 100.0), "max_acceleration_y", "in [0, 100] m/s^2");
   require(in(p.max_acceleration_theta, 0.0, 1000.0), "max_acceleration_theta", "in [0, 1000] rad/s^2");
+  require(in(p.combination_exponent, 1.0, 16.0), "combination_exponent", "in [1, 16]");
   require(in(p.foot_separation, p.min_separation, p.max_separation), "foot_separation",
           "in [min_separation, max_separation]");
   require(p.foot_separation >= 2.0 * p.foot_half_width + p.foot_clearance, "foot_separation",
@@ -145,11 +146,12 @@ FootstepPlanner::RequestReport FootstepPlanner::setRequest(const WalkRequest& r)
       const SpeedBox box = speedBox(p_);
       a = WalkRequest::velocity(std::clamp(r.vx, -box.backward, box.forward),
                                 std::clamp(r.vy, -box.sideways, box.sideways), std::clamp(r.vtheta, -box.turn, box.turn));
-      // Combined requests: inside the ellipsoid through the box's maxima on the axes (header comment).
+      // Combined requests: inside the p-norm ball through the box's maxima on the axes (header comment).
       const double nx = a.vx / (a.vx >= 0.0 ? box.forward : box.backward), ny = a.vy / box.sideways,
                    nt = a.vtheta / box.turn;
-      const double norm = std::sqrt((std::isfinite(nx) ? nx * nx : 0.0) + (std::isfinite(ny) ? ny * ny : 0.0) +
-                                    (std::isfinite(nt) ? nt * nt : 0.0));
+      const double pe = p_.combination_exponent;
+      const auto share = [pe](double n) { return std::isfinite(n) ? std::pow(std::fabs(n), pe) : 0.0; };
+      const double norm = std::pow(share(nx) + share(ny) + share(nt), 1.0 / pe);
       if (norm > 1.0) a = WalkRequest::velocity(a.vx / norm, a.vy / norm, a.vtheta / norm);
       if (a.vtheta != 0.0) {
         // The turning step from parallel feet at this speed: if the no-crossing rule cannot be met even

@@ -30,11 +30,15 @@
 //     max(min_separation, 2·foot_half_width + foot_clearance) = 0.095 m with the defaults.
 //
 // Speed region: each component within the step box's speed (speedBox: max_step_forward/T, max_step_backward/T,
-// (max_separation − foot_separation)/(2T), max_step_turn/(2T)), and a combined request within the ellipsoid
-// through those maxima ((vx/vx_max)² + (vy/vy_max)² + (vθ/vθ_max)² ≤ 1; outside it the request is scaled down
-// along its own direction), as rUNSWift's walk clips its requests. Why: every corner of the box at once (0.32 m/s
-// forward, 0.2 m/s sideways and 2 rad/s together) is far beyond what any axis alone needs, and the calibrated
-// simulated Nao fell within seconds on such random combinations.
+// (max_separation − foot_separation)/(2T), max_step_turn/(2T)), and a combined request within the p-norm ball
+// through those maxima (|vx/vx_max|^p + |vy/vy_max|^p + |vθ/vθ_max|^p ≤ 1, p = combination_exponent; outside it
+// the request is scaled down along its own direction). p = 2 is the ellipsoid rUNSWift's walk clips its requests
+// to; the default p = 1 (the shares of the axes add up to at most 1: 0.16 m/s forward leaves 1.0 rad/s of turn)
+// is what the calibrated simulated Nao walks without falling. Measured (naowalk-sim --scenario random-walk,
+// seeds 1-6, 300 s each, balance full): p = 2 fell in all six runs (after 15-204 s), p = 1.5 in four, p = 1.25
+// and p = 1.1 in two, p = 1 in none. Every fall came in a change of request while walking fast and turning at
+// once, where the support sole slips in yaw (its normal force swings between 7 and 90 N each step at 0.28 m/s
+// with 1 rad/s). Every axis alone keeps its whole range.
 //
 // Acceleration limits: each step walks `speed`, the previous step's speed moved toward the request by at
 // most max_acceleration·step_duration per component (standing counts as speed 0). Standing → 0.3 m/s takes
@@ -76,6 +80,7 @@
 // | max_acceleration_x   | m/s² | 0.3     | vx changes by at most this × step_duration per step, ≥ 0 (0: none) |
 // | max_acceleration_y   | m/s² | 0.4     | the same for vy                                                    |
 // | max_acceleration_theta | rad/s² | 4.0 | the same for vθ                                                    |
+// | combination_exponent | 1    | 1.0     | p of the combined-request limit (speed region below), [1, 16]      |
 // Also: min_separation < max_separation, min_separation ≤ foot_separation ≤ max_separation and
 // foot_separation ≥ 2·foot_half_width + foot_clearance (otherwise standing feet would overlap).
 #pragma once
@@ -179,6 +184,7 @@ class FootstepPlanner {
     double max_acceleration_x = 0.3;      ///< m/s², change of vx between steps (0: none)
     double max_acceleration_y = 0.4;      ///< m/s², change of vy between steps (0: none)
     double max_acceleration_theta = 4.0;  ///< rad/s², change of vθ between steps (0: none)
+    double combination_exponent = 1.0;    ///< p of the combined-request limit Σ|v_i/v_i,max|^p ≤ 1, [1, 16]
   };
 
   /// What setRequest did. `rejected`: Velocity mode with a non-finite component, or an invalid mode; the
@@ -255,7 +261,7 @@ class FootstepPlanner {
 /// The planner's speed box: the largest walk request per axis that setRequest accepts without clipping, from
 /// the per-step limits above (one step of step_duration T moves the robot by vx·T; sideways and turning need
 /// two steps, the opening and the closing one). A request on one axis inside the box is walked as asked; a combined
-/// one must also lie inside the ellipsoid through these maxima (file comment), and a turn may be reduced further
+/// one must also lie inside the p-norm ball through these maxima (file comment), and a turn may be reduced further
 /// by the no-crossing rule (setRequest reports both as clipped).
 /// | name      | unit  | value                                       |
 /// |-----------|-------|---------------------------------------------|

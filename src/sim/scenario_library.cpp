@@ -3,6 +3,8 @@
 
 #include "scenario_detail.hpp"
 
+#include <Eigen/Core>
+
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -64,6 +66,17 @@ ScenarioEvent event(double t, ScenarioEvent::Action a, double vx = 0.0, double v
   e.vy = vy;
   e.vtheta = vt;
   return e;
+}
+
+/// A velocity event with (vx, vy, vθ) drawn uniformly from [lo, hi] per component. The draws are sequenced θ, y,
+/// x: function arguments are evaluated in an unspecified order, and the order GCC used (right to left) is kept so
+/// that every seed measured so far stays the same scenario.
+ScenarioEvent drawnEvent(double t, ScenarioEvent::Action a, Draw& draw, const Eigen::Vector3d& lo,
+                         const Eigen::Vector3d& hi) {
+  const double vt = draw.uniform(lo.z(), hi.z());
+  const double vy = draw.uniform(lo.y(), hi.y());
+  const double vx = draw.uniform(lo.x(), hi.x());
+  return event(t, a, vx, vy, vt);
 }
 
 }  // namespace
@@ -134,8 +147,8 @@ Scenario soakScenario(double seconds, std::uint64_t seed, const SpeedBox& box) {
     const double u = uniform(0.0, 1.0);
     if (u < 0.4) s.events.push_back(event(t, A::WalkOnSpot));
     else if (u < 0.85)
-      s.events.push_back(event(t, A::Move, uniform(-box.backward, box.forward), uniform(-box.sideways, box.sideways),
-                               uniform(-box.turn, box.turn)));
+      s.events.push_back(drawnEvent(t, A::Move, draw, {-box.backward, -box.sideways, -box.turn},
+                                    {box.forward, box.sideways, box.turn}));
     else s.events.push_back(event(t, A::Stop));
     t += uniform(5.0, 20.0);
   }
@@ -179,10 +192,10 @@ Scenario randomWalkScenario(double seconds, std::uint64_t seed, const SpeedBox& 
     if (u < 0.05) s.events.push_back(event(t, A::Stop));
     else if (u < 0.10) s.events.push_back(event(t, a));  // a zero request: stops as well (NAOqi convention)
     else if (toward)
-      s.events.push_back(event(t, a, draw.uniform(-back, 1.0), draw.uniform(-1.0, 1.0), draw.uniform(-1.0, 1.0)));
+      s.events.push_back(drawnEvent(t, a, draw, {-back, -1.0, -1.0}, {1.0, 1.0, 1.0}));
     else
-      s.events.push_back(event(t, a, draw.uniform(-box.backward, box.forward), draw.uniform(-box.sideways, box.sideways),
-                               draw.uniform(-box.turn, box.turn)));
+      s.events.push_back(drawnEvent(t, a, draw, {-box.backward, -box.sideways, -box.turn},
+                                    {box.forward, box.sideways, box.turn}));
   }
   s.stop_after_fall = 1.0;
   return s;

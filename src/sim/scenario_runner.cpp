@@ -427,7 +427,12 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     row.gyro_x = robot.sensors().gyroscope[0];
     row.sole_roll = g.sole_roll;
     row.sole_clearance = g.sole_clearance;
-    for (int f = 0; f < 2; ++f) row.sole_xy[f] = g.sole[f].translation().head<2>();
+    for (int f = 0; f < 2; ++f) {
+      row.sole_xy[f] = g.sole[f].translation().head<2>();
+      // Unwrapped with the torso's: the sole's yaw relative to the torso stays within ±π.
+      row.sole_yaw[f] = row.torso.theta + std::remainder(TorsoTrack::heading(g.sole[f]) - TorsoTrack::heading(g.torso),
+                                                        TorsoTrack::kTwoPi);
+    }
     row.foot_force = g.foot_force;
     row.fallen = g.fallen;
 
@@ -449,6 +454,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       row.sagittal_ankle = tel.sagittal.ankle;
       row.location_error = tel.location.error;
       row.location_correction = tel.location.correction;
+      row.torso_yaw_cmd = tel.torso.theta;
       // A new step began: the time to the exchange jumps up (src/design.md step 3; walking only).
       exchange = std::isfinite(prev_tte) && tel.time_to_exchange < 1e3 && tel.time_to_exchange > prev_tte + 0.5 * T;
       prev_tte = tel.time_to_exchange;

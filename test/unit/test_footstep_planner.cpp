@@ -381,8 +381,9 @@ TEST_CASE(acceleration_limits_ramp_starts_stops_and_reversals) {
   // Sideways and turning ramps; limit 0 switches a ramp off.
   FootstepPlanner::Parameters pp;
   pp.max_acceleration_x = 0.0;
+  pp.combination_exponent = 2.0;
   FootstepPlanner free_x(pp);
-  free_x.setRequest(WalkRequest::velocity(0.15, 0.12, 1.2));  // inside the speed ellipsoid
+  free_x.setRequest(WalkRequest::velocity(0.15, 0.12, 1.2));  // inside the speed ellipsoid (p = 2)
   free_x.update(0.0, 3.0);
   const std::vector<Pose2> v = stepSpeeds(free_x, 0.0);
   CHECK_NEAR(v[0].x, 0.15, 1e-12);
@@ -418,19 +419,41 @@ TEST_CASE(request_clipping_is_reported) {
   r = fp.setRequest(WalkRequest::stand());
   CHECK(!r.clipped);
   CHECK(r.applied.mode == WalkRequest::Mode::Stand);
-  // Combined: every axis at its maximum is scaled onto the ellipsoid through the maxima, along its direction.
+  // Combined (default p = 1): every axis at its maximum is scaled along its direction until the axes' shares
+  // add up to 1.
   r = fp.setRequest(WalkRequest::velocity(0.32, -0.2, 2.0));
   CHECK(r.clipped);
-  CHECK_NEAR(r.applied.vx, 0.32 / std::sqrt(3.0), 1e-12);
-  CHECK_NEAR(r.applied.vy, -0.2 / std::sqrt(3.0), 1e-12);
-  CHECK_NEAR(r.applied.vtheta, 2.0 / std::sqrt(3.0), 1e-12);
-  r = fp.setRequest(WalkRequest::velocity(-0.1, 0.1, 1.0));  // (0.5² + 0.5² + 0.5²) < 1: as asked
+  CHECK_NEAR(r.applied.vx, 0.32 / 3.0, 1e-12);
+  CHECK_NEAR(r.applied.vy, -0.2 / 3.0, 1e-12);
+  CHECK_NEAR(r.applied.vtheta, 2.0 / 3.0, 1e-12);
+  r = fp.setRequest(WalkRequest::velocity(-0.1, 0.05, 1.0));  // 0.5 + 0.25 + 0.5 > 1: scaled by 1/1.25
+  CHECK(r.clipped);
+  CHECK_NEAR(r.applied.vx, -0.08, 1e-12);
+  CHECK_NEAR(r.applied.vy, 0.04, 1e-12);
+  CHECK_NEAR(r.applied.vtheta, 0.8, 1e-12);
+  r = fp.setRequest(WalkRequest::velocity(0.16, 0.0, 1.0));  // 0.5 + 0.5: on the limit, as asked
   CHECK(!r.clipped);
-  CHECK_EQ(r.applied.vx, -0.1);
+  CHECK_EQ(r.applied.vx, 0.16);
+  CHECK_EQ(r.applied.vtheta, 1.0);
+  {
+    // p = 2: the ellipsoid through the maxima (rUNSWift's clamp).
+    FootstepPlanner::Parameters pe;
+    pe.combination_exponent = 2.0;
+    FootstepPlanner el(pe);
+    r = el.setRequest(WalkRequest::velocity(0.32, -0.2, 2.0));
+    CHECK_NEAR(r.applied.vx, 0.32 / std::sqrt(3.0), 1e-12);
+    CHECK_NEAR(r.applied.vtheta, 2.0 / std::sqrt(3.0), 1e-12);
+    r = el.setRequest(WalkRequest::velocity(-0.1, 0.1, 1.0));  // (0.5² + 0.5² + 0.5²) < 1: as asked
+    CHECK(!r.clipped);
+    CHECK_EQ(r.applied.vx, -0.1);
+    pe.combination_exponent = 0.5;
+    CHECK_THROWS_WITH((void)FootstepPlanner{pe}, std::invalid_argument, "combination_exponent");
+  }
 
   // With a narrow step box the no-crossing rule limits the turn walking forward.
   FootstepPlanner::Parameters p;
   p.max_separation = 0.12;
+  p.combination_exponent = 2.0;  // (0.25, 1.0) inside the ellipsoid: only the no-crossing rule clips
   FootstepPlanner narrow(p);
   r = narrow.setRequest(WalkRequest::velocity(0.25, 0.0, 1.0));
   CHECK(r.clipped);

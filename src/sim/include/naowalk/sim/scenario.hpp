@@ -218,6 +218,8 @@ struct TraceRow {
   std::array<double, 2> sole_roll{};                  ///< rad, ground truth, left/right
   std::array<Eigen::Vector2d, 2> sole_xy{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  ///< m, sole frames, world
   std::array<double, 2> sole_clearance{};             ///< m, lowest sole corner above the floor, left/right
+  std::array<double, 2> sole_yaw{};                   ///< rad, ground-truth sole yaw in the odometry frame, unwrapped
+  double torso_yaw_cmd = 0.0;                         ///< rad, the engine's commanded torso yaw (odometry frame)
   Eigen::Vector2d com_measured = Eigen::Vector2d::Zero();  ///< m, the engine's measured CoM (odometry frame)
   double com_measured_vy = 0.0;                        ///< m/s, its lateral velocity (support ground frame)
   double sagittal_ankle = 0.0;                         ///< rad, the sagittal gyro balance's support-ankle offset
