@@ -103,6 +103,15 @@ const char* balanceModeName(BalanceMode m) {
   return "?";
 }
 
+std::string balanceModeList(const char* separator, const char* last_separator) {
+  std::string out;
+  for (std::size_t i = 0; i < kBalanceModes.size(); ++i) {
+    if (i > 0) out += (i + 1 == kBalanceModes.size() && last_separator) ? last_separator : separator;
+    out += balanceModeName(kBalanceModes[i]);
+  }
+  return out;
+}
+
 bool parseBalanceMode(const char* text, BalanceMode& out) {
   if (!text) return false;
   for (BalanceMode m : kBalanceModes) {

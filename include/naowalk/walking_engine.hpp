@@ -28,6 +28,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <string>
 #include <cstdint>
 #include <vector>
 
@@ -41,6 +42,9 @@ inline constexpr std::array<BalanceMode, 5> kBalanceModes{BalanceMode::Open, Bal
                                                           BalanceMode::StepTiming, BalanceMode::Both,
                                                           BalanceMode::Full};
 const char* balanceModeName(BalanceMode m);
+/// The names of kBalanceModes joined for messages: balanceModeList("|") is "open|avc|timing|both|full",
+/// balanceModeList(", ", " or ") is "open, avc, timing, both or full" (allocates: not for the control cycle).
+std::string balanceModeList(const char* separator, const char* last_separator = nullptr);
 /// Parse "open", "avc", "timing", "both", "full"; returns false (and leaves `out`) on anything else.
 bool parseBalanceMode(const char* text, BalanceMode& out);
 /// The configuration with this enum value (the LoLA/API call's number); false (and `out` left) outside kBalanceModes.

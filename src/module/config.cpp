@@ -103,7 +103,7 @@ void applyConfigText(const std::string& ini_text, ModuleConfig& config, const st
         if (key == "balance") {
           found = true;
           if (!parseBalanceMode(value.c_str(), c.engine.balance))
-            error = "must be open, avc, timing, both or full, not '" + value + "'";
+            error = "must be " + balanceModeList(", ", " or ") + ", not '" + value + "'";
           else
             c.balance_set = true;
         } else {

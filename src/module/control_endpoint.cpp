@@ -54,10 +54,13 @@ bool parseNumber(const std::string& s, double& v) {
   return end == s.c_str() + s.size() && errno != ERANGE && std::isfinite(v);
 }
 
-const char* kHelp =
-    "commands: wakeUp | rest | moveInit | moveToward X Y T | move VX VY VT | walkOnSpot | stopMove | "
-    "moveIsActive | getRobotPosition | config balance open|avc|timing|both|full | config rebuild_gains 1 | "
-    "config NAME VALUE | status | help";
+const std::string& help() {
+  static const std::string text =
+      "commands: wakeUp | rest | moveInit | moveToward X Y T | move VX VY VT | walkOnSpot | stopMove | "
+      "moveIsActive | getRobotPosition | config balance " + balanceModeList("|") + " | config rebuild_gains 1 | "
+      "config NAME VALUE | status | help";
+  return text;
+}
 
 std::string okOrFull(bool ok) { return ok ? "ok" : "error: mailbox full, try again"; }
 
@@ -87,7 +90,7 @@ std::string executeControlLine(LocomotionModule& m, const std::string& line) {
         std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f", p.x, p.y, p.theta);
         return buf;
       }
-      return kHelp;
+      return help();
     }
     if (c == "moveToward" || c == "move") {
       const char* usage = c == "move" ? "move VX VY VT (m/s, m/s, rad/s)" : "moveToward X Y T (each -1..1)";
@@ -104,7 +107,7 @@ std::string executeControlLine(LocomotionModule& m, const std::string& line) {
       const std::string& value = w[2];
       if (key == "balance") {
         BalanceMode b;
-        if (!parseBalanceMode(value.c_str(), b)) return "error: balance must be open, avc, timing, both or full";
+        if (!parseBalanceMode(value.c_str(), b)) return "error: balance must be " + balanceModeList(", ", " or ");
         return okOrFull(m.setBalanceMode(b));
       }
       if (key == "rebuild_gains") {

@@ -52,7 +52,7 @@ bool boolean(const pt::ptree& node, const std::string& source, const std::string
 
 BalanceMode balanceMode(const std::string& text, const std::string& source, const std::string& key) {
   BalanceMode m;
-  if (!parseBalanceMode(text.c_str(), m)) fail(source, key, "'" + text + "' is not open|avc|timing|both|full");
+  if (!parseBalanceMode(text.c_str(), m)) fail(source, key, "'" + text + "' is not " + balanceModeList("|"));
   return m;
 }
 

@@ -8,7 +8,7 @@
 // measured). Undisturbed, the step-timing rule is silent (asserted).
 #include "check.hpp"
 
-#include "../../src/sim/experiments.hpp"
+#include "calibrated_loop.hpp"
 
 #include <cstdio>
 
@@ -16,14 +16,10 @@ using namespace naowalk;
 using namespace naowalk::sim;
 
 namespace {
-ClosedLoop& loop() {
-  static ClosedLoop l(loadSimParameters(defaultParametersPath()));
-  return l;
-}
 PushWalkMetrics run(BalanceMode m, double impulse = 3.0) {
   PushWalkOptions o;
   o.impulse = impulse;
-  const PushWalkMetrics r = pushWalkOnSpot(loop(), m, o);
+  const PushWalkMetrics r = pushWalkOnSpot(calibratedLoop(), m, o);
   std::printf("%s\n", toJson(r).c_str());
   return r;
 }

@@ -12,7 +12,7 @@
 // just below the measured values so that a regression shows.
 #include "check.hpp"
 
-#include "../../src/sim/experiments.hpp"
+#include "calibrated_loop.hpp"
 
 #include <cstdio>
 
@@ -23,10 +23,6 @@ namespace {
 constexpr double kTargetReduction = 0.80;  // issue 6 (paper: 0.88)
 constexpr double kTargetSettle = 1.5;      // s (paper: 1.25 s)
 
-ClosedLoop& loop() {
-  static ClosedLoop l(loadSimParameters(defaultParametersPath()));
-  return l;
-}
 }  // namespace
 
 TEST_CASE(metrics_of_a_synthetic_trace) {
@@ -58,7 +54,7 @@ TEST_CASE(metrics_of_a_synthetic_trace) {
 
 TEST_CASE(tilt_release_open_loop) {
   TiltReleaseOptions o;  // 0.1 rad onto the right sole's outer edge, held by the simulated hand, 4 s
-  const TiltReleaseMetrics m = tiltRelease(loop(), BalanceMode::Open, o);
+  const TiltReleaseMetrics m = tiltRelease(calibratedLoop(), BalanceMode::Open, o);
   std::printf("open: %s\n", toJson(m).c_str());
   CHECK(!m.fell);
   // The joints calibrated on real-joint fits (issue 12; before: rigid servos 1.343 rad/s, reduction 0.255,
@@ -73,7 +69,7 @@ TEST_CASE(tilt_release_open_loop) {
 
 TEST_CASE(tilt_release_angular_velocity_control) {
   TiltReleaseOptions o;  // the controller runs while the robot is held, as on the real robot
-  const TiltReleaseMetrics m = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
+  const TiltReleaseMetrics m = tiltRelease(calibratedLoop(), BalanceMode::AngularVelocity, o);
   std::printf("avc:  %s  (target: reduction >= %.2f, settle <= %.2f s)\n", toJson(m).c_str(), kTargetReduction,
               kTargetSettle);
   CHECK(!m.fell);
@@ -92,7 +88,7 @@ TEST_CASE(tilt_release_meets_the_targets_at_other_tilts) {
   for (double tilt : {0.05, 0.15}) {
     TiltReleaseOptions o;
     o.tilt = tilt;
-    const TiltReleaseMetrics m = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
+    const TiltReleaseMetrics m = tiltRelease(calibratedLoop(), BalanceMode::AngularVelocity, o);
     std::printf("avc, tilt %.2f: %s\n", tilt, toJson(m).c_str());
     CHECK(!m.fell);
     CHECK_GE(m.first_rebound_reduction, kTargetReduction - 0.05);
@@ -106,9 +102,9 @@ TEST_CASE(the_phase_lead_is_what_damps_the_rebound) {
   // (the lag plus the MPC's response, period ≈ 0.45 s). Calibrated joints, standing gain 0.8: 0.68 and four
   // rebounds, against 1.0 with the lead (gain 0.5: 0.46 against 0.73; rigid servos: 0.24 against 0.79).
   TiltReleaseOptions o;
-  const TiltReleaseMetrics lead = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
+  const TiltReleaseMetrics lead = tiltRelease(calibratedLoop(), BalanceMode::AngularVelocity, o);
   o.engine.avc.rate_time = 0.0;
-  const TiltReleaseMetrics eq7 = tiltRelease(loop(), BalanceMode::AngularVelocity, o);
+  const TiltReleaseMetrics eq7 = tiltRelease(calibratedLoop(), BalanceMode::AngularVelocity, o);
   std::printf("avc, Eq. 7 alone: %s\n", toJson(eq7).c_str());
   CHECK(!eq7.fell);
   CHECK_LT(eq7.first_rebound_reduction, 0.75);
@@ -122,8 +118,8 @@ TEST_CASE(largest_recoverable_tilt) {
   // open loop (commanded CoM held mid-way) still falls back.
   // Pinned as measured, a finding rather than a target.
   const TiltReleaseOptions o;
-  const double open = largestRecoverableTilt(loop(), BalanceMode::Open, o, 0.02);
-  const double avc = largestRecoverableTilt(loop(), BalanceMode::AngularVelocity, o, 0.02);
+  const double open = largestRecoverableTilt(calibratedLoop(), BalanceMode::Open, o, 0.02);
+  const double avc = largestRecoverableTilt(calibratedLoop(), BalanceMode::AngularVelocity, o, 0.02);
   std::printf("largest recoverable tilt: open %.4f, avc %.4f rad\n", open, avc);
   // Calibrated joints (issue 12): open 0.356, avc 0.169 (rigid servos: 0.352 and 0.281).
   CHECK_GE(open, 0.33);
@@ -133,8 +129,8 @@ TEST_CASE(largest_recoverable_tilt) {
   // Both fall from beyond the static balance angle (CoM over the edge: atan(0.10 / 0.254) = 0.375 rad).
   TiltReleaseOptions beyond;
   beyond.tilt = 0.4;
-  CHECK(tiltRelease(loop(), BalanceMode::Open, beyond).fell);
-  CHECK(tiltRelease(loop(), BalanceMode::AngularVelocity, beyond).fell);
+  CHECK(tiltRelease(calibratedLoop(), BalanceMode::Open, beyond).fell);
+  CHECK(tiltRelease(calibratedLoop(), BalanceMode::AngularVelocity, beyond).fell);
 }
 
 NAOWALK_TEST_MAIN()

@@ -16,7 +16,7 @@
 // | walk_0.2  | backward  | 0.05  | 2.0 … 2.1 (to 2.6)         | 2.2                 | 2.2    |
 #include "check.hpp"
 
-#include "../../src/sim/experiments.hpp"
+#include "calibrated_loop.hpp"
 
 #include <cstdio>
 
@@ -25,16 +25,12 @@ using namespace naowalk::sim;
 
 namespace {
 
-ClosedLoop& loop() {
-  static ClosedLoop l(loadSimParameters(defaultParametersPath()));
-  return l;
-}
 
 bool survives(const char* condition, const char* configuration, LoopPush::Direction d, double phase, double J) {
   EnvelopeOptions o;
   EnvelopeTask t{parseEnvelopeCondition(condition), configuration, d, phase};
   bool fell_unpushed = false;
-  const bool s = survivesPush(loop(), t, J, o, &fell_unpushed);
+  const bool s = survivesPush(calibratedLoop(), t, J, o, &fell_unpushed);
   std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s: %s\n", condition, configuration, directionName(d), phase, J,
               fell_unpushed ? "fell before the push" : (s ? "survived" : "fell"));
   CHECK(!fell_unpushed);

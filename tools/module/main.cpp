@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
     std::cout << "naowalk-module: the Nao locomotion process (LoLA device socket, control endpoint, cycle log)\n\n"
               << opts << "\nControl commands (one per line, one reply line each): wakeUp, rest, moveInit,\n"
               << "moveToward X Y T, move VX VY VT, walkOnSpot, stopMove, moveIsActive, getRobotPosition,\n"
-              << "config balance open|avc|timing|both|full, config rebuild_gains 1, config NAME VALUE, status, help\n";
+              << "config balance " << naowalk::balanceModeList("|") << ", config rebuild_gains 1, config NAME VALUE, status, help\n";
     return 0;
   }
   if (vm.count("control") && vm.count("control-port")) {

@@ -282,7 +282,7 @@ int main(int argc, char** argv) {
       if (vm.count("config")) x.engine = module::loadConfigFile(vm["config"].as<std::string>()).engine;
       if (vm.count("balance")) {
         const std::string b = vm["balance"].as<std::string>();
-        if (!parseBalanceMode(b.c_str(), x.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both|full");
+        if (!parseBalanceMode(b.c_str(), x.balance)) throw std::invalid_argument("--balance: '" + b + "' is not " + balanceModeList("|"));
         x.has_balance = true;
       }
       if (vm.count("tilt")) x.tilt = vm["tilt"].as<double>();
@@ -381,7 +381,7 @@ int main(int argc, char** argv) {
 
     if (vm.count("balance")) {
       const std::string b = vm["balance"].as<std::string>();
-      if (!parseBalanceMode(b.c_str(), sc.balance)) throw std::invalid_argument("--balance: '" + b + "' is not open|avc|timing|both|full");
+      if (!parseBalanceMode(b.c_str(), sc.balance)) throw std::invalid_argument("--balance: '" + b + "' is not " + balanceModeList("|"));
     }
     const bool soak = name == "soak";
     if (soak || name == "random-walk") {
