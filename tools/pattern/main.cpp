@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     std::fprintf(out, "t,support,zmp_ref_x,zmp_ref_y,zmp_x,zmp_y,com_x,com_y,com_z,"
                       "lfoot_x,lfoot_y,lfoot_z,rfoot_x,rfoot_y,rfoot_z");
     for (std::size_t j = 0; j < kJointCount; ++j) std::fprintf(out, ",%s", jointName(static_cast<Joint>(j)));
-    std::fprintf(out, "\n");
+    std::fprintf(out, ",lfoot_yaw,rfoot_yaw,torso_x,torso_y,torso_yaw\n");
   }
 
   const double T = params.cycle_time;
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
                    tm.zmp.y(), tm.com_x.x(), tm.com_y.x(), tm.com_z, tm.left_foot.x(), tm.left_foot.y(),
                    tm.left_foot.z(), tm.right_foot.x(), tm.right_foot.y(), tm.right_foot.z());
       for (double q : cmd.position) std::fprintf(out, ",%.6f", q);
-      std::fprintf(out, "\n");
+      std::fprintf(out, ",%.6f,%.6f,%.6f,%.6f,%.6f\n", tm.left_yaw, tm.right_yaw, tm.torso.x, tm.torso.y, tm.torso.theta);
     }
   }
 
