@@ -312,7 +312,9 @@ RunResult runScenario(const Scenario& s, const RunOptions& options);
 /// sole box above the floor, ≈ −1 mm when loaded: contact penetration), com_meas_x/y (the engine's measured CoM,
 /// odometry frame), com_meas_vy (its lateral velocity, support frame) and sagittal_ankle (rad, the sagittal gyro
 /// balance's support-ankle offset), then (issue 14) location_error_x/y (the step location controller's
-/// capture-point error at the switch, support-foot frame) and location_dx/dy (its correction of the swing target).
+/// capture-point error at the switch, support-foot frame) and location_dx/dy (its correction of the swing target),
+/// then sole_yaw_l/r (ground-truth sole yaw, unwrapped with torso_yaw: a support sole slipping in yaw shows) and
+/// torso_yaw_cmd (the engine's commanded torso yaw, odometry frame, wrapped to ±π).
 void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
 /// realtime_factor, missed_answers; plus the scenario metrics, see writeMetricsJson in scenario_outputs.cpp).
