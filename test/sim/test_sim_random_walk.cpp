@@ -112,6 +112,25 @@ TEST_CASE(built_in_and_a_short_run_through_the_module) {
   CHECK(r.has_odometry);
 }
 
+TEST_CASE(a_minute_of_the_random_walk_holds_with_the_p1_speed_region) {
+  // Regression of issue 13's random walk, in the default configuration `full`: seed 1 falls at 33.5 s with the
+  // ellipsoidal speed region (p = 2; a fast forward-and-turn request) and walks on past 6 minutes with the default
+  // p = 1 (footstep_planner.hpp). Both are checked, so the test also fails if the minute stops telling them apart.
+  RunOptions o;
+  o.sim = loadSimParameters(defaultParametersPath());
+  Scenario s = randomWalkScenario(60.0, 1, defaultBox());
+  s.balance = BalanceMode::Full;
+  const RunResult held = runScenario(s, o);
+  s.engine_overrides.emplace_back("planner.combination_exponent", 2.0);
+  const RunResult ellipsoid = runScenario(s, o);
+  std::printf("random walk 60 s, seed 1 (%s): p = 1 fell %d, missed answers %llu; p = 2 fell %d at %.2f s\n",
+              balanceModeName(s.balance), held.fell, static_cast<unsigned long long>(held.missed_answers),
+              ellipsoid.fell, ellipsoid.fall_time);
+  CHECK(!held.fell);
+  CHECK_EQ(held.missed_answers, 0u);
+  CHECK(ellipsoid.fell);
+}
+
 #endif  // without the module library there is no closed loop to test
 
 NAOWALK_TEST_MAIN()
