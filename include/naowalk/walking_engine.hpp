@@ -28,8 +28,8 @@
 #include <Eigen/Geometry>
 
 #include <array>
-#include <string>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace naowalk {
