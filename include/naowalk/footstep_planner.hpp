@@ -37,8 +37,8 @@
 // is what the calibrated simulated Nao walks without falling. Measured (naowalk-sim --scenario random-walk,
 // seeds 1-6, 300 s each, balance full): p = 2 fell in all six runs (after 15-204 s), p = 1.5 in four, p = 1.25
 // and p = 1.1 in two, p = 1 in none. Every fall came in a change of request while walking fast and turning at
-// once, where the support sole slips in yaw (its normal force swings between 7 and 90 N each step at 0.28 m/s
-// with 1 rad/s). Every axis alone keeps its whole range.
+// once, where the support sole slips in yaw (0.12-0.16 rad per step at 0.28 m/s with 1 rad/s; its normal force
+// swings between about 30 and 85 N within 50 ms). Every axis alone keeps its whole range.
 //
 // Acceleration limits: each step walks `speed`, the previous step's speed moved toward the request by at
 // most max_acceleration·step_duration per component (standing counts as speed 0). Standing → 0.3 m/s takes
