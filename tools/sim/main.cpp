@@ -123,6 +123,14 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
 }
 
 // naowalk-sim --scenario joint-response [--calibrate [N]] [--sim-parameters F] [--threads N] [--out DIR]
+/// --balance NAME as a configuration; throws std::invalid_argument naming the accepted names.
+BalanceMode balanceOption(const po::variables_map& vm) {
+  const std::string b = vm["balance"].as<std::string>();
+  BalanceMode m;
+  if (!parseBalanceMode(b.c_str(), m)) throw std::invalid_argument("--balance: '" + b + "' is not " + balanceModeList("|"));
+  return m;
+}
+
 int runJointResponseCli(const po::variables_map& vm) {
   SimParameters p = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
                                                                  : defaultParametersPath());
@@ -281,8 +289,7 @@ int main(int argc, char** argv) {
       if (vm.count("seed")) x.sim.seed = vm["seed"].as<std::uint64_t>();
       if (vm.count("config")) x.engine = module::loadConfigFile(vm["config"].as<std::string>()).engine;
       if (vm.count("balance")) {
-        const std::string b = vm["balance"].as<std::string>();
-        if (!parseBalanceMode(b.c_str(), x.balance)) throw std::invalid_argument("--balance: '" + b + "' is not " + balanceModeList("|"));
+        x.balance = balanceOption(vm);
         x.has_balance = true;
       }
       if (vm.count("tilt")) x.tilt = vm["tilt"].as<double>();
@@ -379,10 +386,7 @@ int main(int argc, char** argv) {
     if (vm.count("verbose"))
       opt.module_messages = [](const std::string& m) { std::fprintf(stderr, "\nnaowalk-module: %s\n", m.c_str()); };
 
-    if (vm.count("balance")) {
-      const std::string b = vm["balance"].as<std::string>();
-      if (!parseBalanceMode(b.c_str(), sc.balance)) throw std::invalid_argument("--balance: '" + b + "' is not " + balanceModeList("|"));
-    }
+    if (vm.count("balance")) sc.balance = balanceOption(vm);
     const bool soak = name == "soak";
     if (soak || name == "random-walk") {
       // The random requests are drawn for the requested length and seed, in the speed box of this run's engine.
