@@ -39,11 +39,13 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
   require(std::isfinite(p.push_error) && p.push_error > 0.0, "push_error", "> 0 m");
   require(std::isfinite(p.after_switch) && p.after_switch >= 0.0 && p.after_switch <= 0.2, "after_switch",
           "in [0, 0.2] s");
+  require(std::isfinite(p.bias_time) && p.bias_time >= 0.0 && p.bias_time <= 60.0, "bias_time", "in [0, 60] s");
   omega_ = std::sqrt(p.gravity / p.com_height);
 }
 
 void StepLocationController::reset() noexcept {
   correction_.setZero();
+  bias_ = 0.0;
   step_begin_ = -1.0;
   push_ = false;
 }
@@ -59,6 +61,13 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   const bool valid = finite(in.measured_com) && finite(in.measured_velocity) && finite(in.commanded_com) &&
                      finite(in.commanded_velocity) && std::isfinite(in.time_to_switch) &&
                      std::isfinite(in.cycle_time) && in.cycle_time > 0.0;
+  // The slowly varying sagittal offset of the measured CoM (header: bias removal), along the support foot: the
+  // lag it comes from points along the walk, which the robot turns with.
+  if (in.active && valid && p_.bias_time > 0.0 && !push_) {  // a detected push is no bias
+    const double a = std::min(1.0, in.cycle_time / p_.bias_time);
+    bias_ += a * (in.measured_com.x() - in.commanded_com.x() - bias_);
+  }
+  if (in.active && valid) out.bias = bias_;
   if (!in.active || !valid || !(in.time_to_switch > -p_.after_switch) || in.time_to_switch > p_.window) {
     out.frozen = true;
     out.correction = correction_;
@@ -66,7 +75,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
     return out;
   }
   // e = (ξ_measured − ξ_commanded)·e^{ωΔt}: the capture-point gap carried to the exchange (header).
-  const Eigen::Vector2d xi_m = in.measured_com + in.measured_velocity / omega_;
+  const Eigen::Vector2d xi_m = in.measured_com - Eigen::Vector2d(out.bias, 0.0) + in.measured_velocity / omega_;
   const Eigen::Vector2d xi_c = in.commanded_com + in.commanded_velocity / omega_;
   out.error = (xi_m - xi_c) * std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
   push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error;

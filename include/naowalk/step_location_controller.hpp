@@ -48,6 +48,17 @@
 //   joints give back; with gain 1 forward pushes on the spot fell that 0.5 survived, and with 0.08 m a lateral
 //   push while walking at 0.2 m/s (the torso pitches too) stepped 8 cm forward and fell (swing side walking:
 //   0.74 of the fixed pose with 0.08 m, 0.83 with 0.04).
+// * Bias removal (bias_time): the measured CoM's offset from the commanded one has a slowly varying part that
+//   is no push — after minutes of turning and changing requests the compliant robot's measured CoM trailed its
+//   command by 2–4 cm along the walk for seconds on end. Carried to the switch by e^{ωΔt} that read as a
+//   capture-point error of −0.07 … −0.24 m, and every step was shortened by the full max_sagittal until the
+//   robot rocked over its sole's edge (random walk seed 1, 600 s, fell at 362.8 s; with gain 0 it held). The
+//   controller therefore subtracts a first-order low-pass (time constant bias_time) of that offset from the
+//   measured CoM, along the support foot's x: the lag points along the walk and turns with the robot (kept in
+//   odometry, a turning robot's offset averaged out); laterally the gait's offset alternates with the support
+//   side, and filtering it too changed no measured result. The filter holds while a push is detected; a push
+//   is over in ~1 s, so the 5 s filter takes up less than a fifth of its error. Removing only the bias beyond
+//   1 cm made seed 1 fall at 84.7 s: the filter works on the whole offset.
 //
 // Inputs are expressed in the support-foot frame. The measured state is the estimator's, lagged by the
 // command→measurement delay; the caller carries it forward over that lag (lipmPredict) so that both states
@@ -68,6 +79,7 @@
 // | push_error        | m    | 0.12    | |e| beyond this counts as a push (Output::push_detected), > 0            |
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
 // | after_switch      | s    | 0.0     | keep acting this long after the switch, [0, 0.2] (0.03 gained nothing on late swing-side pushes) |
+// | bias_time         | s    | 5.0     | time constant of the sagittal measured − commanded CoM offset removed as bias, [0, 60]; 0: off |
 #pragma once
 
 #include "naowalk/types.hpp"
@@ -101,6 +113,7 @@ class StepLocationController {
     double after_switch = 0.0;
     double com_shift = 0.5;
     double push_error = 0.12;
+    double bias_time = 5.0;
   };
 
   struct Input {
@@ -118,6 +131,7 @@ class StepLocationController {
   struct Output {
     Eigen::Vector2d error = Eigen::Vector2d::Zero();       ///< e: capture-point error at the switch [m]
     Eigen::Vector2d correction = Eigen::Vector2d::Zero();  ///< Δu applied to the planned target [m]
+    double bias = 0.0;        ///< sagittal CoM offset removed as bias [m], along the support foot's x
     bool changed = false;     ///< Δu differs from the previous cycle's (the plan must be moved)
     bool frozen = false;      ///< outside the window, past the switch, or inactive: Δu held
     bool rate_limited = false;
@@ -128,9 +142,10 @@ class StepLocationController {
   StepLocationController();
   explicit StepLocationController(const Parameters& p);
 
-  /// One cycle. Non-finite inputs hold the previous correction (frozen), never propagate.
+  /// One cycle. Non-finite inputs hold the previous correction (frozen), never propagate. While active the
+  /// bias filter follows the sagittal measured − commanded CoM offset, also outside the window.
   Output update(const Input& in) noexcept;
-  /// Forget the correction (a new walk).
+  /// Forget the correction and the bias (a new walk).
   void reset() noexcept;
 
   double omega() const noexcept { return omega_; }
@@ -140,6 +155,7 @@ class StepLocationController {
   Parameters p_;
   double omega_;
   Eigen::Vector2d correction_ = Eigen::Vector2d::Zero();
+  double bias_ = 0.0;  ///< sagittal, along the support foot [m]
   double step_begin_ = -1.0;
   bool push_ = false;
 };

@@ -4,6 +4,8 @@
 // out-of-limit command, the log complete.
 #include "fault_support.hpp"
 
+#include "../../src/sim/property_tree_json.hpp"  // Boost's JSON parser without the placeholder message
+
 #include <cmath>
 #include <map>
 
@@ -13,6 +15,27 @@ namespace {
 
 /// The default engine's speed box, as naowalk-sim passes it.
 SpeedBox box() { return speedBox(WalkingEngine::Parameters{}.planner); }
+
+/// Full's weakest cell per direction over every condition and phase of the committed envelope, to 0.01 N·s as
+/// envelope.md prints it: the soak's push limits must be these (re-measure the soak when the envelope changes).
+std::map<PushSpec::Direction, double> weakestFullCells() {
+  boost::property_tree::ptree t;
+  boost::property_tree::read_json("../tools/experiments/results/envelope.json", t);  // tests run in test/
+  const std::map<std::string, PushSpec::Direction> names{{"support", PushSpec::Direction::Support},
+                                                         {"swing", PushSpec::Direction::Swing},
+                                                         {"forward", PushSpec::Direction::Forward},
+                                                         {"backward", PushSpec::Direction::Backward}};
+  std::map<PushSpec::Direction, double> weakest;
+  for (const auto& [condition, configurations] : t)
+    for (const auto& [direction, phases] : configurations.get_child("full"))
+      for (const auto& [phase, cell] : phases)
+        if (const auto v = cell.get_value_optional<double>()) {  // null: fell unpushed
+          const PushSpec::Direction d = names.at(direction);
+          weakest[d] = weakest.count(d) ? std::min(weakest[d], *v) : *v;
+        }
+  for (auto& [d, v] : weakest) v = std::round(v * 100.0) / 100.0;
+  return weakest;
+}
 
 }  // namespace
 
@@ -41,16 +64,17 @@ TEST_CASE(the_soak_scenario_is_reproducible_and_below_the_envelope) {
                  c = soakScenario(600.0, 6, box());
   CHECK_EQ(a.pushes.size(), b.pushes.size());
   CHECK(a.pushes.size() != c.pushes.size() || a.pushes.front().impulse != c.pushes.front().impulse);
-  // 30–80 % of full's weakest envelope cell per direction (support 1.53, swing 2.16, forward 2.00, backward 1.56 N·s).
-  std::map<PushSpec::Direction, double> limit{{PushSpec::Direction::Support, 1.53}, {PushSpec::Direction::Swing, 2.16},
-                                              {PushSpec::Direction::Forward, 2.00}, {PushSpec::Direction::Backward, 1.56}};
+  // 30–80 % of full's weakest envelope cell per direction (the committed envelope.json; today support 1.53,
+  // swing 2.00, forward 1.97, backward 1.56 N·s).
+  std::map<PushSpec::Direction, double> limit = weakestFullCells();
+  CHECK_EQ(limit.size(), 4u);
   std::map<PushSpec::Direction, int> count;
   for (std::size_t i = 0; i < a.pushes.size(); ++i) {
     CHECK_EQ(a.pushes[i].impulse, b.pushes[i].impulse);
     CHECK(limit.count(a.pushes[i].direction) == 1);
     const double l = limit[a.pushes[i].direction];
-    CHECK_LE(a.pushes[i].impulse, 0.8 * l);
-    CHECK_GE(a.pushes[i].impulse, 0.3 * l);
+    CHECK_LE(a.pushes[i].impulse, 0.8 * l + 1e-12);
+    CHECK_GE(a.pushes[i].impulse, 0.3 * l - 1e-12);
     if (i > 0) CHECK_GE(a.pushes[i].time - a.pushes[i - 1].time, 6.0);
     ++count[a.pushes[i].direction];
   }

@@ -131,6 +131,54 @@ TEST_CASE(parameters_are_validated_by_name) {
                     "com_shift");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_error = 0.0; })), std::invalid_argument,
                     "push_error");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.bias_time = -1.0; })), std::invalid_argument,
+                    "bias_time");
+}
+
+TEST_CASE(a_lasting_sagittal_com_offset_is_removed_as_bias_and_a_push_is_not) {
+  StepLocationController::Parameters p;
+  p.deadzone_sagittal = 0.0;
+  p.max_rate = 10.0;
+  StepLocationController c(p);
+  const double a = 0.01 / p.bias_time;  // the filter's share per 10 ms cycle
+  // The measured CoM trails the commanded one by 5 cm for 10 s (two time constants): the filter follows the
+  // offset exactly, and what it holds is removed from the error at the switch.
+  StepLocationController::Input in = pushed(c, 0.0, 0.0, 0.5);  // outside the window: the filter runs anyway
+  in.measured_com = Eigen::Vector2d(-0.05, 0.03);
+  const int n = 1000;
+  StepLocationController::Output out;
+  for (int i = 0; i < n; ++i) out = c.update(in);
+  CHECK_NEAR(out.bias, -0.05 * (1.0 - std::pow(1.0 - a, n)), 1e-12);
+  CHECK(out.frozen);
+  in.time_to_switch = 0.1;
+  out = c.update(in);
+  const double grow = std::exp(c.omega() * 0.1);
+  CHECK_NEAR(out.error.x(), (-0.05 - out.bias) * grow, 1e-12);
+  CHECK_NEAR(out.error.y(), 0.03 * grow, 1e-12);  // a lateral offset is not filtered
+  // A push (a capture-point gap that appears now) is seen whole, and while it is detected the filter holds.
+  in.measured_velocity = Eigen::Vector2d(0.1, 0.0) * c.omega();
+  out = c.update(in);
+  CHECK(out.push_detected);
+  const double held = out.bias;
+  CHECK_NEAR(out.error.x(), (-0.05 - held + 0.1) * grow, 1e-12);
+  in.measured_com = Eigen::Vector2d(-0.15, 0.0);
+  for (int i = 0; i < 10; ++i) out = c.update(in);
+  CHECK_EQ(out.bias, held);
+  // Inactive cycles neither update nor report it; reset() forgets it.
+  in.active = false;
+  CHECK_EQ(c.update(in).bias, 0.0);
+  in.active = true;
+  c.reset();
+  in.measured_velocity.setZero();
+  CHECK_NEAR(c.update(in).bias, -0.15 * a, 1e-15);  // from 0 again
+
+  // bias_time 0: nothing is removed.
+  p.bias_time = 0.0;
+  StepLocationController off(p);
+  in.measured_com = Eigen::Vector2d(-0.05, 0.0);
+  for (int i = 0; i < 100; ++i) out = off.update(in);
+  CHECK_EQ(out.bias, 0.0);
+  CHECK_NEAR(out.error.x(), -0.05 * grow, 1e-12);
 }
 
 TEST_CASE(a_push_is_an_error_beyond_push_error_latched_for_the_step) {
