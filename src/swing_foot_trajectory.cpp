@@ -24,6 +24,8 @@ SwingFootTrajectory::SwingFootTrajectory(const Parameters& p) : p_(p) {
     throw std::invalid_argument("SwingFootTrajectory::Parameters::step_height must be in [0, 0.1] m");
   if (!(std::isfinite(p.travel_share) && p.travel_share > 0.0 && p.travel_share <= 1.0))
     throw std::invalid_argument("SwingFootTrajectory::Parameters::travel_share must be in (0, 1]");
+  if (!(std::isfinite(p.rise_share) && p.rise_share >= 0.1 && p.rise_share <= 0.5))
+    throw std::invalid_argument("SwingFootTrajectory::Parameters::rise_share must be in [0.1, 0.5]");
 }
 
 SwingFootTrajectory::Sample SwingFootTrajectory::evaluate(const Pose2& from_in, const Pose2& to_in, double elapsed,
@@ -57,18 +59,19 @@ SwingFootTrajectory::Sample SwingFootTrajectory::evaluate(const Pose2& from_in, 
   out.velocity.y() = d.y() * bdot;
   out.yaw_rate = dyaw * bdot;
 
-  // Height: rise over the first T/2, descend over the last T/2 before touchdown, apex in between.
-  const double half = 0.5 * T;
-  const double u1 = std::min(elapsed / half, 1.0);
-  const double u2 = std::min(remaining / half, 1.0);
+  // Height: rise over the first rise_share·T, descend over the last T/2 before touchdown, apex in between.
+  const double rise = p_.rise_share * T;
+  const double fall = 0.5 * T;
+  const double u1 = std::min(elapsed / rise, 1.0);
+  const double u2 = std::min(remaining / fall, 1.0);
   const double z1 = bez(u1), z2 = bez(u2);
   const double h = p_.step_height;
   if (z1 <= z2) {
     out.position.z() = h * z1;
-    out.velocity.z() = u1 < 1.0 ? h * bezDot(u1) / half : 0.0;
+    out.velocity.z() = u1 < 1.0 ? h * bezDot(u1) / rise : 0.0;
   } else {
     out.position.z() = h * z2;
-    out.velocity.z() = u2 < 1.0 ? -h * bezDot(u2) / half : 0.0;  // remaining decreases with time
+    out.velocity.z() = u2 < 1.0 ? -h * bezDot(u2) / fall : 0.0;  // remaining decreases with time
   }
   return out;
 }

@@ -126,7 +126,7 @@ class WalkingEngine {
   /// | mpc.* | | | PreviewMpc::Parameters (r_over_q, horizon; T and h come from above) |
   /// | planner.* | | | FootstepPlanner::Parameters |
   /// | zmp.* | | | ZmpReference::Parameters |
-  /// | swing.* | | | SwingFootTrajectory::Parameters (engine default step_height 0.013 m, see below) |
+  /// | swing.* | | | SwingFootTrajectory::Parameters (engine defaults step_height 0.013 m, travel_share 0.8, rise_share 0.3, see below) |
   /// | kinematics.* | | | LegKinematics::Parameters |
   /// | estimator.* | | | StateEstimator::Parameters (cycle_time is taken from above) |
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
@@ -155,7 +155,14 @@ class WalkingEngine {
     /// sags under the robot's weight and the swing foot, 50 ms behind its command, touched down while still
     /// short of its target: steps came out 80 % long (backward 0.2 m/s walked at 0.163, sideways 0.2 at
     /// 0.167 m/s; with 0.8: 0.193 and 0.209 m/s).
-    SwingFootTrajectory::Parameters swing{0.013, 0.8};
+    /// Rise share 0.3: the sole leaves the floor only 60–100 ms into the swing, as the weight moves off it; with
+    /// the apex at mid-swing (0.5) it was then 2–3 mm high and the sagging support leg put it back on the floor:
+    /// over 30 s at each of issue 13's eight speed targets (`both`) 4–28 steps per run touched the floor between
+    /// the sole's lift-off (1 mm clear) and 0.05 s before the planned touchdown in five of them (down to
+    /// −1.4 mm). With 0.3: 1 step of ~860 (the first of a 2 rad/s turn), and the walk tracks better (forward 0.3 m/s
+    /// walked at 0.306 instead of 0.270, turning 2 rad/s at 1.79 instead of 1.72). The descent keeps the last
+    /// half: descending in 0.3 as well left no touch but cost 0.3–0.4 N·s of the swing-side push envelope.
+    SwingFootTrajectory::Parameters swing{0.013, 0.8, 0.3};
     LegKinematics::Parameters kinematics;
     StateEstimator::Parameters estimator;
     AngularVelocityController::Parameters avc;

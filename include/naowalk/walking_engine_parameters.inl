@@ -43,6 +43,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("zmp.lead_time", p.zmp.lead_time, "s", "the ZMP reference runs ahead of the footstep plan (weight shift before lift-off)");
   v("swing.step_height", p.swing.step_height, "m", "apex height of the swing foot");
   v("swing.travel_share", p.swing.travel_share, "-", "share of the swing in which the foot's horizontal motion completes");
+  v("swing.rise_share", p.swing.rise_share, "-", "share of the swing in which the foot rises to its apex");
   v("estimator.accel_time_constant", p.estimator.accel_time_constant, "s",
     "complementary filter: accelerometer correction time constant");
   v("estimator.bias_time_constant", p.estimator.bias_time_constant, "s", "gyro bias averaging while standing");

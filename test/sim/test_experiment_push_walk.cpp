@@ -67,7 +67,8 @@ TEST_CASE(step_timing_is_silent_in_undisturbed_walking) {
 // falls at 2.6 N·s (calibrated joints before issue 13: survived 3.2, fell at 3.4); angular-velocity control and
 // both controllers survive 1.8 and fall at 2.2 N·s (before: survived 3.0). The push envelope
 // (tools/experiments/results/envelope.md) shows where: the pushes toward the swing side lost 0.7–1.1 N·s, those
-// toward the support side kept theirs. Pinned as measured; recovering it on the field walk is issue 14's work.
+// toward the support side kept theirs. Since the swing foot's faster rise (swing.rise_share 0.3) angular-velocity
+// control and both survive 2.2 and fall at 2.6 N·s, as open loop does. Pinned as measured.
 TEST_CASE(open_loop_survives_2_2_and_falls_at_2_6) {
   const PushWalkMetrics ok = run(BalanceMode::Open, 2.2);
   CHECK(!ok.fell);
@@ -86,12 +87,12 @@ TEST_CASE(step_timing_alone_falls) {
   if (!m.delays.empty()) CHECK_EQ(m.delays[0].reason, std::string("edge-bound"));
 }
 
-TEST_CASE(angular_velocity_control_and_both_survive_1_8_and_fall_at_2_2) {
+TEST_CASE(angular_velocity_control_and_both_survive_2_2_and_fall_at_2_6) {
   for (BalanceMode b : {BalanceMode::AngularVelocity, BalanceMode::Both}) {
-    const PushWalkMetrics m = run(b, 1.8);
+    const PushWalkMetrics m = run(b, 2.2);
     CHECK(!m.fell);
     CHECK_GT(m.pace_recovery_time_s, 0.0);
-    CHECK(run(b, 2.2).fell);
+    CHECK(run(b, 2.6).fell);
   }
   // Both: the step-timing rule acts on the push (edge-bound delays) and the pace comes back.
   const PushWalkMetrics m = run(BalanceMode::Both, 1.8);

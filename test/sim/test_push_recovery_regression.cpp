@@ -4,16 +4,21 @@
 // `phase` after the first support exchange at or after the condition's start, survived = no fall within 3 s).
 //
 // The impulses were chosen from a scan at 0.1 N·s steps of each cell on the calibrated model (survival is not
-// monotonic in the impulse everywhere, so the envelope's bisected limits alone do not pick a safe value):
+// monotonic in the impulse everywhere, so the envelope's bisected limits alone do not pick a safe value); the
+// rows marked * were re-scanned when the swing foot's faster rise (swing.rise_share 0.3) moved them:
 //
 // | condition | direction | phase | open survives … falls from | full survives up to | tested |
 // |-----------|-----------|-------|----------------------------|---------------------|--------|
-// | spot      | swing     | 0.05  | 2.6 … 2.7 (to 3.8)         | 3.7                 | 3.2    |
+// | spot      | swing *   | 0.05  | 2.3 … 2.4 (to 3.2)         | 3.0                 | 2.7    |
 // | spot      | forward   | 0.05  | 3.1 … 3.2 (to 4.2)         | 3.8                 | 3.5    |
 // | spot      | backward  | 0.00  | 1.5 … 1.6 (to 2.0)         | 1.7                 | 1.7    |
 // | walk_0.2  | support   | 0.00  | 0.8 … 0.9 (survives 1.4 and 1.7 once) | 1.7      | 1.1    |
 // | walk_0.2  | swing     | 0.00  | falls 3.4–4.2 (survives 2.9, 3.0, 3.3) | 3.8 (falls 2.6) | 3.6 |
-// | walk_0.2  | backward  | 0.05  | 2.0 … 2.1 (to 2.6)         | 2.2                 | 2.2    |
+// | walk_0.2  | forward * | 0.10  | 2.2 … 2.3 (to 3.5)         | 3.3                 | 2.8    |
+// | walk_0.2  | backward *| 0.15  | 1.5 … 1.6 (to 2.0)         | 1.8                 | 1.7    |
+//
+// Toward the support side on the spot no cell has open loop falling where full survives (the envelope's
+// "full below open" cells, issue 14).
 #include "check.hpp"
 
 #include "calibrated_loop.hpp"
@@ -45,7 +50,7 @@ void openFallsFullSurvives(const char* condition, LoopPush::Direction d, double 
 }  // namespace
 
 TEST_CASE(on_the_spot) {
-  openFallsFullSurvives("spot", LoopPush::Direction::Swing, 0.05, 3.2);
+  openFallsFullSurvives("spot", LoopPush::Direction::Swing, 0.05, 2.7);
   openFallsFullSurvives("spot", LoopPush::Direction::Forward, 0.05, 3.5);
   openFallsFullSurvives("spot", LoopPush::Direction::Backward, 0.0, 1.7);
 }
@@ -53,7 +58,8 @@ TEST_CASE(on_the_spot) {
 TEST_CASE(walking_forward_at_0_2) {
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Support, 0.0, 1.1);
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Swing, 0.0, 3.6);
-  openFallsFullSurvives("walk_0.2", LoopPush::Direction::Backward, 0.05, 2.2);
+  openFallsFullSurvives("walk_0.2", LoopPush::Direction::Forward, 0.10, 2.8);
+  openFallsFullSurvives("walk_0.2", LoopPush::Direction::Backward, 0.15, 1.7);
 }
 
 NAOWALK_TEST_MAIN()

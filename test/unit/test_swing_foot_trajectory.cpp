@@ -31,6 +31,11 @@ TEST_CASE(parameters_are_validated) {
     p.step_height = bad;
     CHECK_THROWS_WITH((void)SwingFootTrajectory{p}, std::invalid_argument, "step_height");
   }
+  p = SwingFootTrajectory::Parameters{};
+  for (double bad : {0.05, 0.6, kNaN}) {
+    p.rise_share = bad;
+    CHECK_THROWS_WITH((void)SwingFootTrajectory{p}, std::invalid_argument, "rise_share");
+  }
 }
 
 TEST_CASE(endpoints_exact_and_end_velocities_zero) {
@@ -77,6 +82,31 @@ TEST_CASE(apex_reached_at_mid_swing) {
   // Custom height.
   const SwingFootTrajectory tall(SwingFootTrajectory::Parameters{0.03});
   CHECK_NEAR(tall.evaluate(kFrom, kTo, 0.5 * kT, kT, 0.5 * kT).position.z(), 0.03, 1e-15);
+}
+
+TEST_CASE(a_faster_rise_waits_at_the_apex_and_descends_in_the_last_half) {
+  SwingFootTrajectory::Parameters p;
+  p.rise_share = 0.3;
+  const SwingFootTrajectory sw(p);
+  // Half the height after 0.15·T (b(0.5)), the apex from 0.3·T until mid-swing, the descent as before.
+  CHECK_NEAR(sw.evaluate(kFrom, kTo, 0.15 * kT, kT, 0.85 * kT).position.z(), 0.5 * kH, 1e-15);
+  CHECK_NEAR(sw.evaluate(kFrom, kTo, 0.15 * kT, kT, 0.85 * kT).velocity.z(), 1.5 * kH / (0.3 * kT), 1e-12);
+  for (double e : {0.3, 0.4, 0.5}) {
+    const auto s = sw.evaluate(kFrom, kTo, e * kT, kT, (1.0 - e) * kT);
+    CHECK_NEAR(s.position.z(), kH, 1e-15);
+    CHECK_EQ(s.velocity.z(), 0.0);
+  }
+  const SwingFootTrajectory mid;  // rise_share 0.5
+  for (double e : {0.6, 0.75, 0.9, 1.0}) {
+    const auto a = sw.evaluate(kFrom, kTo, e * kT, kT, (1.0 - e) * kT), b = mid.evaluate(kFrom, kTo, e * kT, kT, (1.0 - e) * kT);
+    CHECK_NEAR(a.position.z(), b.position.z(), 1e-15);
+    CHECK_NEAR(a.velocity.z(), b.velocity.z(), 1e-15);
+  }
+  // Never lower than the mid-swing profile while rising: the point of it.
+  for (int k = 0; k <= 50; ++k) {
+    const double e = kT * k / 100.0;
+    CHECK_GE(sw.evaluate(kFrom, kTo, e, kT, kT - e).position.z(), mid.evaluate(kFrom, kTo, e, kT, kT - e).position.z() - 1e-15);
+  }
 }
 
 TEST_CASE(no_jumps_between_10ms_samples) {

@@ -7,8 +7,8 @@
 # the push envelope (push-sweep: 204 cells, ~6 min on 2 cores) and the model sensitivity (model-sensitivity over the variants of
 # tools/experiments/model-variants.ini), each a sweep on all cores, copies the metrics and the figures next to
 # the document (tools/experiments/results/, tools/experiments/figures/), and renders the frame sheets and videos
-# (film.sh, ~1 min), and the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh). About 20 min
-# on 2 cores.
+# (film.sh, ~1 min), the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh, swing-clearance.sh)
+# and the recovery times after pushes at 80 % of the envelope (recovery.sh, five phases). About 25 min on 2 cores.
 # Across machines: run the sweeps with --shard K/N and merge them (README "Sweeps on many machines").
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -42,9 +42,11 @@ tools/experiments/com-phase.sh "$build"
 # The field walk's on/off table and its robustness over the model variants (issue 13, ~4 + ~6 min).
 tools/experiments/field-walk-ablation.sh "$build" > "$res"/field-walk-ablation.md
 tools/experiments/field-walk-variants.sh "$build" > "$res"/field-walk-variants.md
+tools/experiments/swing-clearance.sh "$build" > "$res"/swing-clearance.md
 cp "$out"/tilt-release/metrics.json "$res"/tilt-release.json
 cp "$out"/push-walk-on-spot/metrics.json "$res"/push-walk-on-spot.json
 cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
+tools/experiments/recovery.sh "$build" "$res"/envelope.json all > "$res"/recovery.md
 cp "$out"/model-sensitivity/model-sensitivity.md "$res"/
 for c in open both full; do
   cp "$out"/speeds-$c/speeds.md "$res"/speeds-$c.md
