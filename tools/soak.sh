@@ -6,7 +6,8 @@
 # support or swing side, forward or backward, up to 80 % of full's weakest envelope cell in that direction (issue 14),
 # random control-endpoint traffic (read-only, malformed and over-long lines, every 20 ms wall).
 # Checked: zero falls, zero missed answers, no NaN or out-of-limit joint command, the cycle log complete (record
-# count = module cycles, no drops), control requests all answered, VmRSS growth < 1 MB. Exit status 3 if any
+# count = module cycles, no drops), control requests all answered, VmRSS growth < 1 MB (less the run's own
+# records of exchanges, delays and pushes, ~0.5 MB in an hour: RunResult::records_kb). Exit status 3 if any
 # fails. Paced at <= 6x real time (so the cycle log's writer keeps up): ~10 minutes of wall time.
 #
 #   tools/soak.sh [BUILD_DIR] [SECONDS] [SEED]      defaults: build, 3600, 1

@@ -211,6 +211,7 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "  \"control_failures\": " << r.control_failures << ",\n";
   o << "  \"rss_start_kb\": " << r.rss_start_kb << ",\n";
   o << "  \"rss_end_kb\": " << r.rss_end_kb << ",\n";
+  o << "  \"records_kb\": " << r.records_kb << ",\n";
   o << "  \"lock_step\": " << (r.lock_step ? "true" : "false") << ",\n";
   o << "  \"physics_dt\": " << jsonNumber(r.physics_dt) << ",\n";
   o << "  \"period\": " << jsonNumber(r.period) << ",\n";

@@ -571,6 +571,9 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     res.cycles = opt.keep_trace ? res.trace.size() : static_cast<std::uint64_t>(std::lround(res.sim_seconds / T));
   }
   res.rss_end_kb = residentKb();
+  const std::size_t records = res.trace.size() * sizeof(TraceRow) + res.exchanges.size() * sizeof(double) +
+                              res.delays.size() * sizeof(DelayRecord) + res.pushes.size() * sizeof(PushRecord);
+  res.records_kb = static_cast<long>(records / 1024);
   res.has_odometry = readOdometry(res.odometry_end) && res.has_odometry;
   if (traffic.joinable()) {
     traffic_stop = true;

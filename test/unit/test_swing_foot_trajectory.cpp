@@ -98,14 +98,16 @@ TEST_CASE(a_faster_rise_waits_at_the_apex_and_descends_in_the_last_half) {
   }
   const SwingFootTrajectory mid;  // rise_share 0.5
   for (double e : {0.6, 0.75, 0.9, 1.0}) {
-    const auto a = sw.evaluate(kFrom, kTo, e * kT, kT, (1.0 - e) * kT), b = mid.evaluate(kFrom, kTo, e * kT, kT, (1.0 - e) * kT);
+    const auto a = sw.evaluate(kFrom, kTo, e * kT, kT, (1.0 - e) * kT);
+    const auto b = mid.evaluate(kFrom, kTo, e * kT, kT, (1.0 - e) * kT);
     CHECK_NEAR(a.position.z(), b.position.z(), 1e-15);
     CHECK_NEAR(a.velocity.z(), b.velocity.z(), 1e-15);
   }
   // Never lower than the mid-swing profile while rising: the point of it.
   for (int k = 0; k <= 50; ++k) {
     const double e = kT * k / 100.0;
-    CHECK_GE(sw.evaluate(kFrom, kTo, e, kT, kT - e).position.z(), mid.evaluate(kFrom, kTo, e, kT, kT - e).position.z() - 1e-15);
+    const double fast = sw.evaluate(kFrom, kTo, e, kT, kT - e).position.z();
+    CHECK_GE(fast, mid.evaluate(kFrom, kTo, e, kT, kT - e).position.z() - 1e-15);
   }
 }
 

@@ -485,7 +485,8 @@ int main(int argc, char** argv) {
     if (printed && tty) std::fprintf(stderr, "\n");
     if (soak) {
       const module::ModuleStatus& st = r.module_status;
-      const long growth = r.rss_end_kb - r.rss_start_kb;
+      // The leak check: the RSS growth less what the run records by design (RunResult::records_kb).
+      const long growth = r.rss_end_kb - r.rss_start_kb - r.records_kb;
       const bool log_complete = r.log_records >= 0 && static_cast<std::uint64_t>(r.log_records) == st.cycles &&
                                 st.log_drops == 0;
       const bool ok = !r.fell && st.falls == 0 && r.missed_answers == 0 && st.missed_deadlines == 0 &&
@@ -497,7 +498,8 @@ int main(int argc, char** argv) {
                   "  command rows %llu: non-finite %llu, out of limits %llu\n"
                   "  log %s: %lld records for %llu module cycles, %llu drops\n"
                   "  control endpoint: %llu lines answered, %llu failures\n"
-                  "  VmRSS %ld kB after warm-up, %ld kB at the end: growth %ld kB (limit 1024)\n",
+                  "  VmRSS %ld kB after warm-up, %ld kB at the end, %ld kB of it the run's records: growth %ld kB "
+                  "(limit 1024)\n",
                   ok ? "PASSED" : "FAILED", r.sim_seconds, r.lock_step ? "yes" : "no", r.wall_seconds,
                   static_cast<unsigned long long>(r.cycles), r.pushes.size(), sc.events.size(),
                   r.fell ? ("FELL at " + std::to_string(r.fall_time) + " s").c_str() : "0",
@@ -510,7 +512,7 @@ int main(int argc, char** argv) {
                   log_complete ? "complete" : "INCOMPLETE", static_cast<long long>(r.log_records),
                   static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.log_drops),
                   static_cast<unsigned long long>(r.control_lines),
-                  static_cast<unsigned long long>(r.control_failures), r.rss_start_kb, r.rss_end_kb, growth);
+                  static_cast<unsigned long long>(r.control_failures), r.rss_start_kb, r.rss_end_kb, r.records_kb, growth);
       std::ofstream f(out / "metrics.json");
       writeMetricsJson(r, f);
       std::printf("  metrics: %s\n", (out / "metrics.json").string().c_str());

@@ -285,6 +285,9 @@ struct RunResult {
   std::uint64_t control_lines = 0;      ///< control-endpoint lines answered (control_traffic_period > 0)
   std::uint64_t control_failures = 0;   ///< control requests without a reply
   long rss_start_kb = 0, rss_end_kb = 0;  ///< VmRSS after the warm-up and at the end of the run
+  /// What this result's own records (trace, exchanges, delays, pushes) hold at the end [kB]: part of the RSS
+  /// growth by design (an hour's soak records ~11 000 exchanges and up to ~10 000 delays, ~0.5 MB), not a leak.
+  long records_kb = 0;
   std::string final_state;          ///< module state at the end ("" for no module)
   std::uint64_t requests = 0;       ///< walk requests posted to the module: walk-on-spot, move, move-toward, stop
   Pose2 torso_end;                  ///< ground-truth torso pose of the last cycle (TraceRow::torso), also untraced
