@@ -157,11 +157,12 @@ class WalkingEngine {
     /// 0.167 m/s; with 0.8: 0.193 and 0.209 m/s).
     /// Rise share 0.3: the sole leaves the floor only 60–100 ms into the swing, as the weight moves off it; with
     /// the apex at mid-swing (0.5) it was then 2–3 mm high and the sagging support leg put it back on the floor:
-    /// over 30 s at each of issue 13's eight speed targets (`both`) 4–28 steps per run touched the floor between
-    /// the sole's lift-off (1 mm clear) and 0.05 s before the planned touchdown in five of them (down to
-    /// −1.4 mm). With 0.3: 1 step of ~860 (the first of a 2 rad/s turn), and the walk tracks better (forward 0.3 m/s
-    /// walked at 0.306 instead of 0.270, turning 2 rad/s at 1.79 instead of 1.72). The descent keeps the last
-    /// half: descending in 0.3 as well left no touch but cost 0.3–0.4 N·s of the swing-side push envelope.
+    /// over 30 s at each of issue 13's eight speed targets (`both`) 46 of 850 steps touched the floor between the
+    /// sole's lift-off (1 mm clear) and 0.05 s before the planned touchdown, in four of them (down to −1.5 mm;
+    /// tools/experiments/swing-clearance.sh). With 0.3: 2 of 857, both turning right at 2 rad/s, and the walk
+    /// tracks better (speed sweep, `both`: forward 0.32 m/s walked at 0.317 instead of 0.300, right 0.2 at 0.209
+    /// instead of 0.181). The descent keeps the last half: descending in 0.3 as well left no step touching but
+    /// cost 0.3–0.4 N·s of the swing-side push envelope.
     SwingFootTrajectory::Parameters swing{0.013, 0.8, 0.3};
     LegKinematics::Parameters kinematics;
     StateEstimator::Parameters estimator;
