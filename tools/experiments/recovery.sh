@@ -50,6 +50,5 @@ for (cond, direction, phase), f in sorted(cells, key=lambda c: (order.index(c[0]
     m = json.load(open(f[:-5] + "/metrics.json"))
     pace, velocity = ("fell", "fell") if m["fell"] else (dash(m.get("pace_recovery_time_s")),
                                                           dash(m.get("velocity_recovery_time_s")))
-    if cond == "spot": velocity = "–" if not m["fell"] else velocity
     print("| %s | %s | %s | %.2f | %s | %s |" % (cond, direction, phase, impulse, pace, velocity))
 PY
