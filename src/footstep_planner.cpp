@@ -288,12 +288,36 @@ Pose2 FootstepPlanner::desiredRelative(Side swing, const WalkRequest& r) const n
   const double T = p_.step_duration;
   const double open = (r.vy * sg > 0.0) ? 2.0 * std::fabs(r.vy) * T : 0.0;       // lateral: only this leg opens
   const double th = (r.vtheta * sg > 0.0) ? 2.0 * std::fabs(r.vtheta) * T : 0.0;  // turning: only this foot turns
-  // The swing foot turns by th about the point midway between parallel feet at nominal separation
-  // (keeps turning on the spot centred), then the centre advances vx·T along the support foot's x.
-  const double half = 0.5 * p_.foot_separation;
+  // The swing foot turns by th about the point midway between parallel feet at the turning stance (keeps
+  // turning on the spot centred), then the centre advances vx·T along the support foot's x. Both steps of a
+  // turning stride use the same stance, so the closing step puts the feet back where the next toe-out is legal.
+  const double half = 0.5 * turningSeparation(r);
   const double x = r.vx * T - std::sin(th) * (half + open);
   const double y = half + std::cos(th) * (half + open);
   return Pose2{x, sg * y, sg * th};
+}
+
+double FootstepPlanner::turningSeparation(const WalkRequest& r) const noexcept {
+  // The toe-out step of this turn rate (the side of the turn, canonical frame), its lateral opening if the
+  // request moves to that side too, from parallel feet at separation s: legal when its y reaches
+  // requiredSeparation. y grows with s and the requirement does not (x falls with s), so the smallest legal s
+  // is found by bisection; a turn that is legal at foot_separation (every straight walk) keeps it exactly.
+  const double T = p_.step_duration;
+  const double th = std::min(2.0 * std::fabs(r.vtheta) * T, p_.max_step_turn);
+  const double open = (r.vy * r.vtheta > 0.0) ? 2.0 * std::fabs(r.vy) * T : 0.0;
+  const auto legal = [&](double s) {
+    const double x = r.vx * T - std::sin(th) * (0.5 * s + open);
+    return 0.5 * s + std::cos(th) * (0.5 * s + open) >= requiredSeparation(x, th);
+  };
+  if (!(th > 0.0) || legal(p_.foot_separation)) return p_.foot_separation;
+  if (!legal(p_.max_separation)) return p_.max_separation;  // limitStep widens and reduces the turn from there
+  double lo = p_.foot_separation, hi = p_.max_separation;  // illegal at lo, legal at hi
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (legal(mid)) hi = mid;
+    else lo = mid;
+  }
+  return hi;
 }
 
 double FootstepPlanner::requiredSeparation(double x, double th) const noexcept {

@@ -18,6 +18,18 @@
 //     leg) closes back to foot_separation. Two steps move the robot by 2·vy·T: average velocity vy.
 //   * Turning: only the foot on the side of rotation turns (toe out) by 2·|vθ|·T about the point midway
 //     between the feet; the next step brings the other foot parallel to it. Average yaw rate vθ.
+//     Turning stance: about the midpoint of feet at foot_separation the toe-out step breaks the lane rule
+//     below at any turn (its heel swings inward, and 0.10 m leaves 5 mm of margin), so limitStep widened it
+//     — to 0.15 m at 1 rad — while the closing step came back to 0.10 m: every stride then moved the centre
+//     outward by half the widening, and the robot circled instead of turning on the spot (2 rad/s: the feet's
+//     midpoint moved 0.07 m forward and 0.12 m outward per second in its own frame, on a circle of ~8 cm).
+//     Both steps of a turning walk therefore use the turning separation (turningSeparation): the smallest
+//     separation of parallel feet from which the centred toe-out step of this request is legal (0.100 m at
+//     0.2 rad/s, 0.121 at 1.0, 0.135 at 1.5, 0.151 at 2.0 with the defaults); walking straight it is
+//     foot_separation exactly. The first step of a turn starts from the narrower stance and the centre moves
+//     once by half the difference; the stop's closing step returns to foot_separation. Above 1.6 rad/s the
+//     centred toe-out step lands further behind the support foot than max_step_backward (2 rad/s: 0.064 m),
+//     the box clips it and the plan circles again, on a smaller circle (radius ≤ 0.03 m; before, 0.08 m).
 //   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
 //     (foot_toe ahead, foot_heel behind the foot frame, ±foot_half_width sideways). A swing target is
 //     accepted only if (a) the whole swing-foot rectangle lies beyond the support foot's inner edge line
@@ -38,7 +50,9 @@
 // seeds 1-6, 300 s each, balance full): p = 2 fell in all six runs (after 15-204 s), p = 1.5 in four, p = 1.25
 // and p = 1.1 in two, p = 1 in none. Every fall came in a change of request while walking fast and turning at
 // once, where the support sole slips in yaw (0.12-0.16 rad per step at 0.28 m/s with 1 rad/s; its normal force
-// swings between about 30 and 85 N within 50 ms). Every axis alone keeps its whole range.
+// swings between about 30 and 85 N within 50 ms). Every axis alone keeps its whole range. Since the turning
+// stance (below) p = 2 holds the first minute of seeds 1–16 (before: 10, 12, 13 and 14 fell in it), but seed 1
+// still falls at 73 s with p = 2 and holds 600 s with p = 1: the default stays 1.
 //
 // Acceleration limits: each step walks `speed`, the previous step's speed moved toward the request by at
 // most max_acceleration·step_duration per component (standing counts as speed 0). Standing → 0.3 m/s takes
@@ -250,6 +264,9 @@ class FootstepPlanner {
   Pose2 rampedSpeed(const Step& last) const noexcept;
   Pose2 desiredRelative(Side swing_side, const WalkRequest& r) const noexcept;
   double requiredSeparation(double x, double theta) const noexcept;  // canonical (left swing) frame
+  /// Separation of parallel feet while walking `r`: foot_separation, or wider where the turn's toe-out step
+  /// about the midpoint of parallel feet at foot_separation would break the lane rule (header, "Turning").
+  double turningSeparation(const WalkRequest& r) const noexcept;
   bool parallelAtNominal(const Pose2& left, const Pose2& right) const noexcept;
 
   Parameters p_;

@@ -113,24 +113,20 @@ TEST_CASE(built_in_and_a_short_run_through_the_module) {
 }
 
 TEST_CASE(a_minute_of_the_random_walk_holds_with_the_p1_speed_region) {
-  // Regression of issue 13's random walk, in the default configuration `full`: seed 12 falls at 13.8 s with the
-  // ellipsoidal speed region (p = 2) and holds the minute with the default p = 1 (footstep_planner.hpp). Both are
-  // checked, so the test also fails if the minute stops telling them apart. (Seed 1, which fell at 33.5 s with
-  // p = 2, holds the minute since the swing foot's faster rise, swing.rise_share; of seeds 1–14 with p = 2, 10, 12,
-  // 13 and 14 fall within the minute.)
+  // Regression of issue 13's random walk, in the default configuration `full`: seed 12 holds the minute with the
+  // default p = 1 speed region (footstep_planner.hpp). It fell at 13.8 s with p = 2 until the planner's turning
+  // stance; since then p = 2 holds the first minute of seeds 1–16 here, and tells the regions apart only over
+  // 600 s (naowalk-sim --scenario random-walk --seed N, seeds 1–8: p = 2 fell in 7, after 69–486 s; p = 1 in none),
+  // too long for a unit test.
   RunOptions o;
   o.sim = loadSimParameters(defaultParametersPath());
   Scenario s = randomWalkScenario(60.0, 12, defaultBox());
   s.balance = BalanceMode::Full;
   const RunResult held = runScenario(s, o);
-  s.engine_overrides.emplace_back("planner.combination_exponent", 2.0);
-  const RunResult ellipsoid = runScenario(s, o);
-  std::printf("random walk 60 s, seed 12 (%s): p = 1 fell %d, missed answers %llu; p = 2 fell %d at %.2f s\n",
-              balanceModeName(s.balance), held.fell, static_cast<unsigned long long>(held.missed_answers),
-              ellipsoid.fell, ellipsoid.fall_time);
+  std::printf("random walk 60 s, seed 12 (%s): fell %d, missed answers %llu\n", balanceModeName(s.balance), held.fell,
+              static_cast<unsigned long long>(held.missed_answers));
   CHECK(!held.fell);
   CHECK_EQ(held.missed_answers, 0u);
-  CHECK(ellipsoid.fell);
 }
 
 #endif  // without the module library there is no closed loop to test

@@ -729,6 +729,57 @@ TEST_CASE(turning_tracks_the_yaw_rate) {
   CHECK_NEAR(heading(s.left, s.right), 3.0, 1e-9);
 }
 
+TEST_CASE(turning_on_the_spot_keeps_its_centre) {
+  // The turning stance (header, "Turning"): from the second stride on, the feet after every closing step are
+  // parallel at the turning separation, centred on one point. Before it, limitStep widened each toe-out step
+  // and the closing step narrowed back: 1.5 rad/s moved the centre 0.02 m per stride, on a circle. Up to
+  // 1.5 rad/s the centre stays exactly; at 2 rad/s the centred toe-out step would land 0.064 m behind the
+  // support foot, the box clips it to max_step_backward and the plan circles (radius ≤ 0.03 m).
+  struct Case {
+    double vtheta, separation;
+  };
+  for (const Case c : {Case{0.2, 0.10}, Case{1.0, 0.1209}, Case{1.5, 0.1350}, Case{-1.5, 0.1350}, Case{2.0, 0.1511}}) {
+    FootstepPlanner fp;
+    fp.reset(0.0, nominalLeft(), nominalRight());
+    fp.setRequest(WalkRequest::velocity(0.0, 0.0, c.vtheta));
+    std::vector<Step> closing;  // the steps whose swing foot is the one turning away from the turn
+    double seen_begin = -1.0;
+    for (double t = 0.0; t < 12.0; t += kDt) {
+      fp.update(t, t + kHorizon);
+      const Step& s = fp.current(t);
+      if (s.t_begin == seen_begin || s.support == Support::Double) continue;
+      seen_begin = s.t_begin;
+      if ((s.swingSide() == Side::Left) == (c.vtheta < 0.0)) closing.push_back(s);
+    }
+    CHECK(closing.size() > 20);
+    // The stride at full speed (the ramp takes up to 2 steps at 4 rad/s²): the centre after closing step k.
+    const auto centreAfter = [](const Step& s) -> Eigen::Vector2d {
+      return 0.5 * (s.leftAtEnd().position() + s.rightAtEnd().position());
+    };
+    const Eigen::Vector2d c0 = centreAfter(closing[3]);
+    double worst = 0.0;
+    for (std::size_t k = 3; k < closing.size(); ++k) {
+      const Step& s = closing[k];
+      const Pose2 rel = s.supportFoot().relative(s.swing_target);
+      CHECK_NEAR(rel.theta, 0.0, 1e-9);  // parallel
+      CHECK_NEAR(std::fabs(rel.y), c.separation, 0.001);
+      CHECK_NEAR(rel.x, 0.0, 1e-9);
+      worst = std::max(worst, (centreAfter(s) - c0).norm());
+    }
+    std::printf("turn %.1f rad/s on the spot: separation %.4f m, centre moves at most %.2e m over %zu strides\n",
+                c.vtheta, std::fabs(closing.back().supportFoot().relative(closing.back().swing_target).y), worst,
+                closing.size() - 3);
+    CHECK_LT(worst, std::fabs(c.vtheta) < 1.9 ? 1e-9 : 0.06);
+  }
+  // Walking straight the stance is the nominal one.
+  FootstepPlanner fp;
+  fp.reset(0.0, nominalLeft(), nominalRight());
+  fp.setRequest(WalkRequest::velocity(0.2, 0.0, 0.0));
+  run(fp, 0.0, 3.0);
+  const Step& s = fp.current(2.9);
+  CHECK_NEAR(std::fabs(s.supportFoot().relative(s.swing_target).y), 0.10, 1e-12);
+}
+
 TEST_CASE(stretch_shifts_current_end_and_all_later_steps) {
   FootstepPlanner fp;
   fp.setRequest(WalkRequest::velocity(0.1, 0.0, 0.0));
