@@ -362,6 +362,7 @@ LoopResult ClosedLoop::run(const LoopConfig& config) {
       r.sole_roll = g.sole_roll;
       r.foot_force = g.foot_force;
       for (int f = 0; f < 2; ++f) r.sole_z[static_cast<std::size_t>(f)] = g.sole[static_cast<std::size_t>(f)].translation().z();
+      r.feet = st.torso.feet(g.torso, g.sole, &r.feet_spread);
       r.fallen = g.fallen;
       r.push_force_y = push_fy;
       if (!config.fixed_pose) {

@@ -127,6 +127,10 @@ struct LoopRow {
   std::array<double, 2> sole_roll{};    ///< rad, ground truth (left, right)
   std::array<double, 2> foot_force{};   ///< N, ground truth (left, right)
   std::array<double, 2> sole_z{};       ///< m, ground-truth height of each sole frame origin
+  /// Ground-truth robot frame of the walk request (TraceRow::feet: the soles' midpoint and mean yaw, in the frame
+  /// of `torso`) and the angle between the soles [rad].
+  Pose2 feet;
+  double feet_spread = 0.0;
   std::array<double, 2> foot_cmd_z{};   ///< m, commanded sole height (engine swing trajectory)
   std::array<double, 2> roll_error{};   ///< rad, HipRoll + AnkleRoll (command − measured), left/right
   int support = -1;                ///< engine phase: 0 left, 1 right, 2 double; −1 no engine

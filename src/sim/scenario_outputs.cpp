@@ -22,6 +22,9 @@ namespace naowalk::sim {
 
 namespace {
 
+/// metrics.json "velocity" and "torso_velocity" are measured from here to the end (the speed sweep's steady_from).
+constexpr double kSteadyFrom = 3.0;
+
 void num(std::ostream& o, double v) {
   if (!std::isfinite(v)) {
     o << "nan";
@@ -237,6 +240,17 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "  \"pace_recovery_time_s\": " << (pace_recovery < 0.0 ? "null" : jsonNumber(pace_recovery)) << ",\n";
   const double velocity_recovery = velocityRecoveryTime(r);
   o << "  \"velocity_recovery_time_s\": " << (velocity_recovery < 0.0 ? "null" : jsonNumber(velocity_recovery)) << ",\n";
+  // The velocity reached from 3 s on (the speed sweep's steady part), the robot frame's and the torso's.
+  const auto velocity = [&o](const char* name, const WalkVelocity& v) {
+    o << "  \"" << name << "\": ";
+    if (!v.valid) o << "null,\n";
+    else
+      o << "{\"vx\": " << jsonNumber(v.vx) << ", \"vy\": " << jsonNumber(v.vy) << ", \"vtheta\": " << jsonNumber(v.vtheta)
+        << ", \"from_s\": " << jsonNumber(kSteadyFrom) << ", \"seconds\": " << jsonNumber(v.seconds) << "},\n";
+  };
+  const double to = r.trace.empty() ? 0.0 : r.trace.back().time;
+  velocity("velocity", strideVelocity(r.trace, kSteadyFrom, to));
+  velocity("torso_velocity", achievedVelocity(r.trace, kSteadyFrom, to));
   o << "  \"support_exchanges\": " << r.exchanges.size() << ",\n";
   o << "  \"mean_step_duration_s\": " << jsonNumber(mean_step) << ",\n";
   o << "  \"com_lateral_amplitude_before_push_m\": " << jsonNumber(amplitude) << ",\n";

@@ -433,6 +433,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       row.sole_yaw[f] = row.torso.theta + std::remainder(TorsoTrack::heading(g.sole[f]) - TorsoTrack::heading(g.torso),
                                                         TorsoTrack::kTwoPi);
     }
+    row.feet = torso.feet(g.torso, g.sole, &row.feet_spread);
     row.foot_force = g.foot_force;
     row.fallen = g.fallen;
 

@@ -201,7 +201,7 @@ std::string markdown(const std::vector<Cell>& cells, const std::vector<std::stri
     s << "\n";
   }
   s << "\nThe reference rows are the other teams' configured maximum speeds (src/sim/model/README.md §8), not "
-       "measured ones.\n\nAchieved at the limit (ground-truth torso, robot frame, mean from "
+       "measured ones.\n\nAchieved at the limit (ground-truth feet once per stride, robot frame, from "
     << parameter(p, "steady_from") << " s to the end): along the commanded axis (ratio to the command) and the "
        "off-axis drift\n\n| configuration | direction | commanded | achieved | ratio | drift |\n|---|---|---|---|---|---|\n";
   for (const Cell& c : cells) {

@@ -105,7 +105,7 @@ SpeedLimit speedLimit(ClosedLoop& loop, BalanceMode mode, WalkDirection d, const
     const LoopResult r = loop.run(c);
     ++cell.trials;
     if (tick) tick();
-    if (!r.fell) cell.achieved = achievedVelocity(r.trace, o.steady_from, o.hold);
+    if (!r.fell) cell.achieved = strideVelocity(r.trace, o.steady_from, o.hold);
     return !r.fell;
   };
   double lo = 0.0, hi = cell.upper_bracket;

@@ -13,9 +13,9 @@
 // speed 0 is assumed to survive, as the push envelope assumes a push of 0). Assumes survival is monotonic in
 // the speed.
 //
-// Achieved speed: for the limit's trial, achievedVelocity (walk_velocity.hpp) over [steady_from, hold] — the
-// robot-frame mean of the ground-truth torso velocity after the start — with the commanded axis and the two
-// off-axis components (the drift).
+// Achieved speed: for the limit's trial, strideVelocity (walk_velocity.hpp) over [steady_from, hold] — the
+// robot-frame velocity of the ground-truth feet, once per stride, after the start — with the commanded axis and the
+// two off-axis components (the drift).
 //
 // Outputs (speedSweepReport), in --out:
 //   speeds.json         {configuration: {direction: max_speed}} (m/s for the translations, rad/s for the turns)

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cmath>
 
 namespace naowalk::sim {
@@ -42,9 +43,26 @@ class TorsoTrack {
     const double h = heading(torso);
     yaw_ += std::remainder(h - last_heading_, kTwoPi);
     last_heading_ = h;
-    const Eigen::Vector2d d = torso.translation().head<2>() - origin_;
+    const Eigen::Vector2d p = toStart(torso.translation().head<2>());
+    return {p.x(), p.y(), yaw_};
+  }
+
+  /// The robot frame a walk request is stated in, on the ground truth: midway between the two sole frames (world,
+  /// left and right), with their mean heading, in the start frame; the yaw unwrapped with the torso's of the last
+  /// update() (`torso`, world frame, the same cycle). *spread: the angle between the two soles [rad, ≥ 0].
+  Pose2 feet(const Eigen::Isometry3d& torso, const std::array<Eigen::Isometry3d, 2>& sole, double* spread) const noexcept {
+    const double h = heading(torso);
+    const double l = std::remainder(heading(sole[0]) - h, kTwoPi), r = std::remainder(heading(sole[1]) - h, kTwoPi);
+    if (spread) *spread = std::fabs(l - r);
+    const Eigen::Vector2d p = toStart(0.5 * (sole[0].translation().head<2>() + sole[1].translation().head<2>()));
+    return {p.x(), p.y(), yaw_ + 0.5 * (l + r)};
+  }
+
+  /// A world point in the start frame.
+  Eigen::Vector2d toStart(const Eigen::Vector2d& world) const noexcept {
+    const Eigen::Vector2d d = world - origin_;
     const double c = std::cos(yaw0_), s = std::sin(yaw0_);
-    return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), yaw_};
+    return {c * d.x() + s * d.y(), -s * d.x() + c * d.y()};
   }
 
  private:

@@ -1,12 +1,14 @@
-// naowalk::sim::achievedVelocity — the speed a simulated walk really reached (internal to src/sim): the mean
-// ground-truth torso velocity over a stretch of a trace, in the robot's own frame, as a walk request states it
-// (vx forward, vy left, vθ counter-clockwise). Used by the speed sweep and the field-walk regression (issue 13).
+// naowalk::sim::achievedVelocity, strideVelocity — the speed a simulated walk really reached (internal to src/sim),
+// in the robot's own frame, as a walk request states it (vx forward, vy left, vθ counter-clockwise), over a stretch
+// of a trace: strideVelocity from the feet once per stride (the speed sweep, the field-walk regression and a
+// scenario's metrics.json, issue 13), achievedVelocity from the torso every row (the velocity recovery below).
 //
-// vx, vy: the sum of the torso's displacements between consecutive rows, each turned into the robot frame at its
-// mid-yaw, over the stretch's duration — so a robot that turns while it walks forward counts its forward progress,
-// not its chord in the start frame; the sideways sway of a step cancels over the steps of the stretch. vθ: the
-// unwrapped yaw difference over the duration. Rows are anything with `time` [s] and `torso` (Pose2, yaw
-// unwrapped: TraceRow, LoopRow). velocityRecoveryTime (issue 14): how soon after a push the robot walks its
+// achievedVelocity: vx, vy the sum of the torso's displacements between consecutive rows, each turned into the
+// robot frame at its mid-yaw, over the stretch's duration — so a robot that turns while it walks forward counts its
+// forward progress, not its chord in the start frame; walking straight the sideways sway of a step cancels over
+// the steps of the stretch (turning it does not: strideVelocity). vθ: the unwrapped yaw difference over the
+// duration. Rows are anything with `time` [s] and `torso` (Pose2, yaw unwrapped: TraceRow, LoopRow), for
+// strideVelocity also `exchange`, `feet` and `feet_spread`. velocityRecoveryTime (issue 14): how soon after a push the robot walks its
 // velocity request again (scenario metrics.json velocity_recovery_time_s).
 #pragma once
 
@@ -14,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 namespace naowalk::sim {
@@ -57,6 +60,51 @@ WalkVelocity achievedVelocity(It begin, It end, double from, double to) {
 template <class Row>
 WalkVelocity achievedVelocity(const std::vector<Row>& rows, double from, double to) {
   return achievedVelocity(rows.begin(), rows.end(), from, to);
+}
+
+/// The robot's velocity over the rows with from ≤ time ≤ to, from its feet: what the speed sweep and a scenario's
+/// metrics.json report as the velocity reached (issue 13, item 2: tracking and drift). The robot frame of the
+/// request (Row::feet: the soles' midpoint and mean yaw) is sampled once per stride, at every second support
+/// exchange (Row::exchange) — of the two parities the one whose feet are the more parallel on average
+/// (Row::feet_spread; turning, the closing steps) — and each stride's displacement, turned into the robot frame at
+/// its mean heading, is summed over the time between the first and the last sample; vθ is the heading difference
+/// over that time. Why not the torso (achievedVelocity): the simulated Nao's torso origin is 3 cm behind the
+/// midpoint of its feet, so turning on the spot it circles that point — at 0.05 m/s at 1.7 rad/s, which the torso
+/// measure reads as a drift — and its sway, faster turning over one support foot than the other, adds 0.01–0.02;
+/// a request's velocity is the robot frame's, and sampled at one stride phase neither sway nor a swing foot in
+/// flight enters. Invalid with fewer than two samples (a stride).
+template <class Row>
+WalkVelocity strideVelocity(const std::vector<Row>& rows, double from, double to) {
+  std::vector<const Row*> exchanges;  // simulator side, after the run: not the control cycle
+  for (const Row& r : rows)
+    if (r.exchange && r.time >= from - 1e-9 && r.time <= to + 1e-9) exchanges.push_back(&r);
+  double spread[2] = {0.0, 0.0};
+  for (std::size_t i = 0; i < exchanges.size(); ++i) spread[i % 2] += exchanges[i]->feet_spread;
+  const std::size_t n[2] = {(exchanges.size() + 1) / 2, exchanges.size() / 2};
+  const std::size_t parity = (n[1] > 0 && spread[1] / n[1] < spread[0] / std::max<std::size_t>(n[0], 1)) ? 1 : 0;
+  WalkVelocity v;
+  const Row* first = nullptr;
+  const Row* last = nullptr;
+  double fx = 0.0, fy = 0.0;
+  for (std::size_t i = parity; i < exchanges.size(); i += 2) {
+    const Row* r = exchanges[i];
+    if (last) {
+      const double dx = r->feet.x - last->feet.x, dy = r->feet.y - last->feet.y;
+      const double yaw = 0.5 * (r->feet.theta + last->feet.theta);
+      fx += std::cos(yaw) * dx + std::sin(yaw) * dy;
+      fy += -std::sin(yaw) * dx + std::cos(yaw) * dy;
+    } else {
+      first = r;
+    }
+    last = r;
+  }
+  if (!first || last == first || !(last->time > first->time)) return v;
+  v.valid = true;
+  v.seconds = last->time - first->time;
+  v.vx = fx / v.seconds;
+  v.vy = fy / v.seconds;
+  v.vtheta = (last->feet.theta - first->feet.theta) / v.seconds;
+  return v;
 }
 
 /// velocity_recovery_time_s (issue 14): how long after `from` (a push's end) the robot walks the request

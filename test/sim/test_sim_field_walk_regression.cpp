@@ -1,7 +1,7 @@
 // The field walk (issue 13): the simulated Nao, driven by the locomotion module through its socket, walks forward
 // at 0.25 m/s, sideways (left) at 0.15 m/s and turns at 1.6 rad/s, each for 15 s from standing with both of the
-// paper's balance controllers (`both`, the issue's configuration) and default parameters. Each must still stand at the end, and the speed its torso really reached
-// (ground truth, robot frame, mean over the steady part from 3 s to 15 s: achievedVelocity) must be within 15 % of
+// paper's balance controllers (`both`, the issue's configuration) and default parameters. Each must still stand at the end, and the speed it really reached
+// (ground-truth feet once per stride, robot frame, over the steady part from 3 s to 15 s: strideVelocity) must be within 15 % of
 // the request along the requested axis. The requests are those of a field walk (B-Human walks 0.23 m/s forward,
 // 0.19–0.20 sideways, 1.57–1.75 rad/s; src/sim/model/README.md §8).
 #include "check.hpp"
@@ -40,7 +40,7 @@ void fieldWalk(const char* what, double vx, double vy, double vtheta, int axis) 
   RunOptions o;
   o.sim = loadSimParameters(defaultParametersPath());  // the documented defaults, noise on
   const RunResult r = runScenario(s, o);
-  const WalkVelocity v = achievedVelocity(r.trace, kSteadyFrom, kSeconds);
+  const WalkVelocity v = strideVelocity(r.trace, kSteadyFrom, kSeconds);
   const double requested[3] = {vx, vy, vtheta};
   const double achieved[3] = {v.vx, v.vy, v.vtheta};
   std::printf("%s (%s): requested (%.3f, %.3f, %.3f), fell %s, state %s; achieved from %.0f s (%.3f, %.3f, %.3f) "

@@ -20,6 +20,34 @@ struct Row {
   Pose2 torso;
 };
 
+struct StrideRow {
+  double time;
+  Pose2 torso;
+  bool exchange;
+  Pose2 feet;
+  double feet_spread;
+};
+
+/// Turning on the spot at w rad/s about (cx, cy), 0.25 s steps sampled every 10 ms: the swing foot turns 2wT
+/// about the centre (the midpoint moves by half its travel and back); the torso 3 cm behind the centre, as the
+/// simulated Nao's is, sways 3 cm toward each support foot.
+std::vector<StrideRow> turnOnTheSpot(double w, double cx, double cy) {
+  std::vector<StrideRow> rows;
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = 0.01 * k, yaw = w * t;
+    const int step = k / 25;
+    const double phase = (k % 25) / 25.0;
+    const double side = (step % 2 == 0) ? -1.0 : 1.0;  // support right, then left
+    // Midpoint of the feet: centred after a closing step, 2 cm off after an opening one (back and forth).
+    const double off = 0.02 * ((step % 2 == 0) ? std::sin(M_PI * phase * 0.5) : std::cos(M_PI * phase * 0.5));
+    const Pose2 feet{cx - off * std::sin(yaw), cy + off * std::cos(yaw), yaw};
+    const double ty = 0.03 * side * std::sin(M_PI * phase);  // robot frame: (−0.03, ty)
+    const Pose2 torso{cx - 0.03 * std::cos(yaw) - ty * std::sin(yaw), cy - 0.03 * std::sin(yaw) + ty * std::cos(yaw), yaw};
+    rows.push_back({t, torso, k % 25 == 0 && k > 0, feet, (step % 2 == 0) ? 2.0 * w * 0.25 * phase : 0.01});
+  }
+  return rows;
+}
+
 }  // namespace
 
 TEST_CASE(directions_requests_and_configurations) {
@@ -90,6 +118,37 @@ TEST_CASE(achieved_velocity_is_in_the_robot_frame) {
   const WalkVelocity s = achievedVelocity(rows, 1.0, 9.0);
   CHECK_NEAR(s.vy, 0.1, 1e-9);
   CHECK(!achievedVelocity(rows, 20.0, 30.0).valid);  // no rows there
+}
+
+TEST_CASE(stride_velocity_reads_the_feet_once_per_stride) {
+  // Turning on the spot: the feet stay centred on (0.3, -0.2); the torso, 3 cm behind that centre, circles it at
+  // 0.06 m/s — the torso measure reads that as a sideways drift, the stride measure reads none.
+  const std::vector<StrideRow> turn = turnOnTheSpot(2.0, 0.3, -0.2);
+  const WalkVelocity feet = strideVelocity(turn, 3.0, 20.0);
+  const WalkVelocity torso = achievedVelocity(turn, 3.0, 20.0);
+  std::printf("turning on the spot at 2 rad/s: feet (%.4f, %.4f, %.4f), torso (%.4f, %.4f, %.4f)\n", feet.vx, feet.vy,
+              feet.vtheta, torso.vx, torso.vy, torso.vtheta);
+  CHECK(feet.valid);
+  CHECK_NEAR(feet.vx, 0.0, 1e-9);
+  CHECK_NEAR(feet.vy, 0.0, 1e-9);
+  CHECK_NEAR(feet.vtheta, 2.0, 1e-9);
+  CHECK_NEAR(torso.vx, 0.0, 1e-3);
+  CHECK_NEAR(torso.vy, -2.0 * 0.03, 1e-3);
+  // Walking a circle, 0.2 m/s forward at 0.5 rad/s: per stride the chord of 0.25 rad, 0.26 % short of the arc.
+  std::vector<StrideRow> rows;
+  const double v = 0.2, w = 0.5;
+  for (int k = 0; k <= 1000; ++k) {
+    const double t = 0.01 * k, yaw = w * t;
+    const Pose2 p{v / w * std::sin(yaw), v / w * (1.0 - std::cos(yaw)), yaw};
+    rows.push_back({t, p, k % 25 == 0 && k > 0, p, 0.0});
+  }
+  const WalkVelocity c = strideVelocity(rows, 2.0, 10.0);
+  CHECK(c.valid);
+  CHECK_NEAR(c.seconds, 8.0, 1e-9);
+  CHECK_NEAR(c.vx, v * std::sin(0.125) / 0.125, 1e-9);
+  CHECK_NEAR(c.vy, 0.0, 1e-9);
+  CHECK_NEAR(c.vtheta, w, 1e-9);
+  CHECK(!strideVelocity(rows, 2.0, 2.3).valid);  // one exchange: no stride
 }
 
 TEST_CASE(one_cell_brackets_the_largest_speed) {

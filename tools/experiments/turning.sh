@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Turning (issue 13, item 2): the velocity reached while turning, on the spot and walking, measured two ways
-# (robot_velocity.py: the torso's robot-frame velocity, and the feet's midpoint once per stride), and the
-# odometry after one full turn on the spot. Each request walked 30 s from standing with both controllers (the
+# (metrics.json "velocity": the feet's midpoint once per stride, what the speed sweep reports; "torso_velocity":
+# the torso's robot-frame velocity), and the odometry after one full turn on the spot. Each request walked 30 s from standing with both controllers (the
 # planner scales a combination into its p = 1 speed region first: the "walked" column). Markdown to stdout.
 #   tools/experiments/turning.sh [build-dir] > results/turning.md      (~1 min on 2 cores)
 set -euo pipefail
@@ -13,8 +13,9 @@ trap 'rm -rf "$work"' EXIT
 source tools/experiments/field-walk-lib.sh
 
 echo "Each request walked 30 s from standing, balance \`both\`, measured from 3 s: m/s and rad/s in the robot frame."
-echo "*torso*: the ground-truth torso's velocity (what the speed sweep reports); *feet*: the midpoint of the soles"
-echo "sampled once per stride (robot_velocity.py). *walked*: the request after the planner's p = 1 speed region."
+echo "*feet*: the robot frame, the midpoint of the soles once per stride (metrics.json \"velocity\", what the speed"
+echo "sweep reports); *torso*: the ground-truth torso's (\"torso_velocity\"; it circles the feet's midpoint, 3 cm"
+echo "ahead of it, when turning). *walked*: the request after the planner's p = 1 speed region."
 echo
 echo "| request vx vy vθ | walked | torso vx vy vθ | feet vx vy vθ | vθ ratio (feet) |"
 echo "|---|---|---|---|---|"
@@ -24,7 +25,9 @@ for req in "0 0 0.5" "0 0 1.0" "0 0 1.5" "0 0 -1.5" "0 0 2.0" "0 0 -2.0" "0.2 0 
   walked=$(awk -v a="$vx" -v b="$vy" -v c="$vt" 'function abs(v) { return v < 0 ? -v : v }
     BEGIN { n = abs(a) / (a < 0 ? 0.2 : 0.32) + abs(b) / 0.2 + abs(c) / 2.0; k = n > 1 ? 1 / n : 1
             printf "%.3f %.3f %.3f", k * a, k * b, k * c }')
-  read -r _ tx ty tt _ fx fy ft < <(python3 tools/experiments/robot_velocity.py "$work/run/trace.csv")
+  read -r tx ty tt fx fy ft < <(python3 -c 'import json, sys
+m = json.load(open(sys.argv[1])); t, f = m["torso_velocity"], m["velocity"]
+print(" ".join("%.3f" % v[k] for v in (t, f) for k in ("vx", "vy", "vtheta")))' "$work/run/metrics.json")
   ratio=$(awk -v f="$ft" -v w="${walked##* }" 'BEGIN { printf "%.2f", f / w }')
   echo "| $req | $walked | $tx $ty $tt | $fx $fy $ft | $ratio |"
 done

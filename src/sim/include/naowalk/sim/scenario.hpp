@@ -219,6 +219,10 @@ struct TraceRow {
   std::array<Eigen::Vector2d, 2> sole_xy{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  ///< m, sole frames, world
   std::array<double, 2> sole_clearance{};             ///< m, lowest sole corner above the floor, left/right
   std::array<double, 2> sole_yaw{};                   ///< rad, ground-truth sole yaw in the odometry frame, unwrapped
+  /// Ground-truth robot frame of the walk request: midway between the soles, their mean yaw, in the frame of
+  /// `torso` (walk_velocity.hpp strideVelocity) [m, m, rad]; feet_spread: the angle between the soles [rad].
+  Pose2 feet;
+  double feet_spread = 0.0;
   double torso_yaw_cmd = 0.0;                         ///< rad, the engine's commanded torso yaw (odometry frame)
   Eigen::Vector2d com_measured = Eigen::Vector2d::Zero();  ///< m, the engine's measured CoM (odometry frame)
   double com_measured_vy = 0.0;                        ///< m/s, its lateral velocity (support ground frame)
@@ -325,7 +329,10 @@ void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// "odometry_end" {x, y, theta} as the module reported them, and "odometry_error_end" {x, y, theta, distance}: the
 /// odometry's displacement since t = 0 (odometry_end in the frame of odometry_start) minus torso_end, θ wrapped
 /// (the three are null without odometry); "requests" (RunResult::requests) and "falls" (ground truth: 0 or 1,
-/// the run ends stop_after_fall after a fall).
+/// the run ends stop_after_fall after a fall). The velocity reached from 3 s to the end (issue 13, item 2):
+/// "velocity" {vx, vy, vtheta, from_s, seconds}, the robot frame's (the feet once per stride, walk_velocity.hpp
+/// strideVelocity; what the speed sweep reports), and "torso_velocity" the ground-truth torso's
+/// (achievedVelocity); null where the run has less than a stride (or two rows) after 3 s.
 void writeMetricsJson(const RunResult& r, std::ostream& out);
 /// metrics.json "velocity_recovery_time_s" (issue 14): for the first push, when a velocity request (`move`)
 /// is in force at its end, the time from the push's end until the ground-truth robot-frame velocity (the mean
