@@ -309,7 +309,7 @@ double FootstepPlanner::turningSeparation(const WalkRequest& r) const noexcept {
     const double x = r.vx * T - std::sin(th) * (0.5 * s + open);
     return 0.5 * s + std::cos(th) * (0.5 * s + open) >= requiredSeparation(x, th);
   };
-  if (!(th > 0.0) || legal(p_.foot_separation)) return p_.foot_separation;
+  if (!p_.turning_stance || !(th > 0.0) || legal(p_.foot_separation)) return p_.foot_separation;
   if (!legal(p_.max_separation)) return p_.max_separation;  // limitStep widens and reduces the turn from there
   double lo = p_.foot_separation, hi = p_.max_separation;  // illegal at lo, legal at hi
   for (int i = 0; i < 40; ++i) {

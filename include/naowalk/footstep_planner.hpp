@@ -27,7 +27,9 @@
 //     separation of parallel feet from which the centred toe-out step of this request is legal (0.100 m at
 //     0.2 rad/s, 0.121 at 1.0, 0.135 at 1.5, 0.151 at 2.0 with the defaults); walking straight it is
 //     foot_separation exactly. The first step of a turn starts from the narrower stance and the centre moves
-//     once by half the difference; the stop's closing step returns to foot_separation. Above 1.6 rad/s the
+//     once by half the difference; the stop's closing step returns to foot_separation. turning_stance = false
+//     turns from foot_separation as before: a robot with worn joints (5° of play) turns only from there (the
+//     simulated one fell turning at 1.6 rad/s from a stance of 0.105 m and wider; tools/experiments/experiments.md). Above 1.6 rad/s the
 //     centred toe-out step lands further behind the support foot than max_step_backward (2 rad/s: 0.064 m),
 //     the box clips it and the plan circles again, on a smaller circle (radius ≤ 0.03 m; before, 0.08 m).
 //   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
@@ -95,6 +97,7 @@
 // | max_acceleration_y   | m/s² | 0.4     | the same for vy                                                    |
 // | max_acceleration_theta | rad/s² | 4.0 | the same for vθ                                                    |
 // | combination_exponent | 1    | 1.0     | p of the combined-request limit (speed region below), [1, 16]      |
+// | turning_stance       | –    | true    | turn from the turning separation ("Turning" above); false: from foot_separation |
 // Also: min_separation < max_separation, min_separation ≤ foot_separation ≤ max_separation and
 // foot_separation ≥ 2·foot_half_width + foot_clearance (otherwise standing feet would overlap).
 #pragma once
@@ -199,6 +202,7 @@ class FootstepPlanner {
     double max_acceleration_y = 0.4;      ///< m/s², change of vy between steps (0: none)
     double max_acceleration_theta = 4.0;  ///< rad/s², change of vθ between steps (0: none)
     double combination_exponent = 1.0;    ///< p of the combined-request limit Σ|v_i/v_i,max|^p ≤ 1, [1, 16]
+    bool turning_stance = true;           ///< turn from the turning separation (turningSeparation); false: foot_separation
   };
 
   /// What setRequest did. `rejected`: Velocity mode with a non-finite component, or an invalid mode; the

@@ -34,6 +34,8 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
     "vtheta change per step / step_duration (0: none)");
   v("planner.combination_exponent", p.planner.combination_exponent, "-",
     "p of the combined-request limit: sum of (abs(v_i) / v_i,max)^p <= 1 (2: ellipsoid)");
+  v("planner.turning_stance", p.planner.turning_stance, "-",
+    "turn from feet wide enough that the turning foot need not be moved out (false: from foot_separation)");
   v("planner.start_delay", p.planner.start_delay, "s", "double support between a walk request and lift-off");
   v("planner.stand_transfer", p.planner.stand_transfer, "s", "ZMP transfer into the midpoint when stopping");
   v("planner.foot_clearance", p.planner.foot_clearance, "m", "gap kept between the feet (no-crossing rule)");

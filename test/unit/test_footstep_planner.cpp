@@ -771,6 +771,28 @@ TEST_CASE(turning_on_the_spot_keeps_its_centre) {
                 closing.size() - 3);
     CHECK_LT(worst, std::fabs(c.vtheta) < 1.9 ? 1e-9 : 0.06);
   }
+  // turning_stance = false: the turn starts from foot_separation again, the toe-out step is widened and the
+  // closing step narrows back to 0.10 m — the plan circles (the behaviour before the turning stance).
+  {
+    FootstepPlanner::Parameters p;
+    p.turning_stance = false;
+    FootstepPlanner fp(p);
+    fp.reset(0.0, nominalLeft(), nominalRight());
+    fp.setRequest(WalkRequest::velocity(0.0, 0.0, 1.5));
+    std::vector<Eigen::Vector2d> centres;
+    double seen_begin = -1.0;
+    for (double t = 0.0; t < 6.0; t += kDt) {
+      fp.update(t, t + kHorizon);
+      const Step& s = fp.current(t);
+      if (s.t_begin == seen_begin || s.support == Support::Double) continue;
+      seen_begin = s.t_begin;
+      if (s.swingSide() != Side::Right) continue;  // the closing steps of a left turn
+      CHECK_NEAR(std::fabs(s.supportFoot().relative(s.swing_target).y), 0.10, 1e-12);
+      centres.push_back(0.5 * (s.leftAtEnd().position() + s.rightAtEnd().position()));
+    }
+    CHECK(centres.size() > 8);
+    CHECK_GT((centres[8] - centres[4]).norm(), 0.01);
+  }
   // Walking straight the stance is the nominal one.
   FootstepPlanner fp;
   fp.reset(0.0, nominalLeft(), nominalRight());

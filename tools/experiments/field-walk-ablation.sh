@@ -2,7 +2,7 @@
 # The field walk's additions switched off one at a time (issue 13, "an on/off table at the speed targets"):
 # each of the issue's speed targets walked 30 s from standing with both controllers, with the defaults and with
 # one addition reverted to its value before issue 13. Writes a Markdown table to stdout: the ground-truth speed
-# along the requested axis (robot frame, mean from 3 s to the end; turns in rad/s) or "fell at T s".
+# along the requested axis (the robot frame of the feet, from 3 s to the end; turns in rad/s) or "fell at T s".
 #   tools/experiments/field-walk-ablation.sh [build-dir] > results/field-walk-ablation.md
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -23,9 +23,10 @@ variants=(
   "paper halfway rule (timing.halfway_fraction 0.45)|timing.halfway_fraction = 0.45"
   "tight E_t margin (calibration.margin 0.001)|calibration.margin = 0.001"
   "no acceleration limits (planner.max_acceleration_* 0)|planner.max_acceleration_x = 0;planner.max_acceleration_y = 0;planner.max_acceleration_theta = 0"
+  "no turning stance (planner.turning_stance false)|planner.turning_stance = false"
 )
 echo "Each target walked 30 s from standing, balance \`both\`; ground-truth speed along the requested axis (m/s,"
-echo "turns rad/s; robot frame, mean from 3 s), or the fall. One addition of issue 13 reverted per row."
+echo "turns rad/s; robot frame of the feet, from 3 s), or the fall. One addition of issue 13 reverted per row."
 echo
 targetHeader "variant"
 for v in "${variants[@]}"; do

@@ -7,25 +7,20 @@ targets=(
   "turn left 2.0|0 0 2.0|3" "turn right 2.0|0 0 -2.0|3" "fwd 0.2 + turn 1.0|0.2 0 1.0|1" "fwd 0.2 + left 0.1|0.2 0.1 0|1"
 )
 
-# Robot-frame velocity along `axis` from 3 s on (torso_x/y/yaw of trace.csv, the heading averaged over ±0.25 s),
-# or "fell at T s".
+# The velocity reached along `axis` from 3 s on (metrics.json "velocity": the robot frame of the feet, once per stride,
+# as the speed sweep measures it), or "fell at T s".
 measure() {
-  awk -F, -v axis="$2" '
-    NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
-    { t[n] = $c["time"]; x[n] = $c["torso_x"]; y[n] = $c["torso_y"]; w[n] = $c["torso_yaw"]; f[n] = $c["fallen"]; ++n }
-    END {
-      for (i = 0; i < n; ++i) if (f[i] == 1) { printf "fell at %.1f s", t[i]; exit }
-      i0 = 0; while (i0 < n && t[i0] < 3.0) ++i0
-      fx = fy = 0
-      for (k = i0; k < n - 1; ++k) {
-        s = 0; m = 0; for (j = k - 25; j <= k + 25; ++j) if (j >= 0 && j < n) { s += w[j]; ++m }
-        h = s / m; dx = x[k + 1] - x[k]; dy = y[k + 1] - y[k]
-        fx += cos(h) * dx + sin(h) * dy; fy += -sin(h) * dx + cos(h) * dy
-      }
-      T = t[n - 1] - t[i0]
-      v[1] = fx / T; v[2] = fy / T; v[3] = (w[n - 1] - w[i0]) / T
-      printf "%.3f", v[axis]
-    }' "$1"
+  python3 - "$1" "$2" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+v = m.get('velocity')
+if m['fell']:
+    print('fell at %.1f s' % m['fall_time_s'], end='')
+elif v is None:
+    print('–', end='')
+else:
+    print('%.3f' % v[('vx', 'vy', 'vtheta')[int(sys.argv[2]) - 1]], end='')
+PY
 }
 
 # walk "vx vy vtheta" axis scale [naowalk-sim arguments...]: 30 s from standing with both controllers at scale × the
@@ -39,7 +34,7 @@ walk() {
     printf "{\"name\":\"field-walk\",\"controller\":\"module\",\"balance\":\"both\",\"seconds\":30,\"stop_after_fall\":0.5,"
     printf "\"events\":[{\"time\":0,\"action\":\"move\",\"vx\":%g,\"vy\":%g,\"vtheta\":%g}]}\n", k * a, k * b, k * c }' > "$d/s.json"
   "$sim" --scenario "$d/s.json" --balance both --out "$d" --no-figures "$@" >/dev/null 2>&1 || true
-  measure "$d/trace.csv" "$axis"
+  measure "$d/metrics.json" "$axis"
 }
 
 # The table header for the targets.

@@ -12,7 +12,7 @@ trap 'rm -rf "$work"' EXIT
 source tools/experiments/field-walk-lib.sh
 
 echo "80 % of each target walked 30 s from standing, balance \`both\`, per model variant (model-variants.ini):"
-echo "ground-truth speed along the requested axis (m/s, turns rad/s; robot frame, mean from 3 s), or the fall."
+echo "ground-truth speed along the requested axis (m/s, turns rad/s; robot frame of the feet, from 3 s), or the fall."
 echo
 targetHeader "model variant"
 # Each section of model-variants.ini ("group.key = value" lines) as a naowalk-sim parameter file ([group] key = value).

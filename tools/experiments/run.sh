@@ -7,7 +7,7 @@
 # the push envelope (push-sweep: 204 cells, ~6 min on 2 cores) and the model sensitivity (model-sensitivity over the variants of
 # tools/experiments/model-variants.ini), each a sweep on all cores, copies the metrics and the figures next to
 # the document (tools/experiments/results/, tools/experiments/figures/), and renders the frame sheets and videos
-# (film.sh, ~1 min), the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh, swing-clearance.sh)
+# (film.sh, ~1 min), the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh, swing-clearance.sh, turning.sh)
 # and the recovery times after pushes at 80 % of the envelope (recovery.sh, five phases). About 16 min on 2 cores.
 # Across machines: run the sweeps with --shard K/N and merge them (README "Sweeps on many machines").
 set -euo pipefail
@@ -43,6 +43,7 @@ tools/experiments/com-phase.sh "$build"
 tools/experiments/field-walk-ablation.sh "$build" > "$res"/field-walk-ablation.md
 tools/experiments/field-walk-variants.sh "$build" > "$res"/field-walk-variants.md
 tools/experiments/swing-clearance.sh "$build" > "$res"/swing-clearance.md
+tools/experiments/turning.sh "$build" > "$res"/turning.md
 cp "$out"/tilt-release/metrics.json "$res"/tilt-release.json
 cp "$out"/push-walk-on-spot/metrics.json "$res"/push-walk-on-spot.json
 cp "$out"/push-sweep/envelope.json "$out"/push-sweep/envelope.md "$res"/
