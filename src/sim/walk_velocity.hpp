@@ -29,6 +29,13 @@ struct WalkVelocity {
   double seconds = 0.0; ///< length of the stretch measured
 };
 
+/// The displacement from pose a to pose b turned into the robot frame at their mean heading, added to (fx, fy).
+inline void addInRobotFrame(const Pose2& a, const Pose2& b, double& fx, double& fy) noexcept {
+  const double dx = b.x - a.x, dy = b.y - a.y, yaw = 0.5 * (a.theta + b.theta);
+  fx += std::cos(yaw) * dx + std::sin(yaw) * dy;
+  fy += -std::sin(yaw) * dx + std::cos(yaw) * dy;
+}
+
 /// The mean velocity over the rows in [first, last) with from ≤ time ≤ to (invalid if fewer than two).
 template <class It>
 WalkVelocity achievedVelocity(It begin, It end, double from, double to) {
@@ -38,10 +45,7 @@ WalkVelocity achievedVelocity(It begin, It end, double from, double to) {
   for (It r = begin; r != end; ++r) {
     if (r->time < from - 1e-9 || r->time > to + 1e-9) continue;
     if (last != end) {
-      const double dx = r->torso.x - last->torso.x, dy = r->torso.y - last->torso.y;
-      const double yaw = 0.5 * (r->torso.theta + last->torso.theta);
-      fx += std::cos(yaw) * dx + std::sin(yaw) * dy;
-      fy += -std::sin(yaw) * dx + std::cos(yaw) * dy;
+      addInRobotFrame(last->torso, r->torso, fx, fy);
     } else {
       first = r;
     }
@@ -89,10 +93,7 @@ WalkVelocity strideVelocity(const std::vector<Row>& rows, double from, double to
   for (std::size_t i = parity; i < exchanges.size(); i += 2) {
     const Row* r = exchanges[i];
     if (last) {
-      const double dx = r->feet.x - last->feet.x, dy = r->feet.y - last->feet.y;
-      const double yaw = 0.5 * (r->feet.theta + last->feet.theta);
-      fx += std::cos(yaw) * dx + std::sin(yaw) * dy;
-      fy += -std::sin(yaw) * dx + std::cos(yaw) * dy;
+      addInRobotFrame(last->feet, r->feet, fx, fy);
     } else {
       first = r;
     }

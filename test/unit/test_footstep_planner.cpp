@@ -729,6 +729,30 @@ TEST_CASE(turning_tracks_the_yaw_rate) {
   CHECK_NEAR(heading(s.left, s.right), 3.0, 1e-9);
 }
 
+namespace {
+
+/// Turning on the spot at vθ for `seconds` from the nominal stance: the closing steps (whose swing foot is the one
+/// on the far side of the turn), in order, and the centre of the feet after each.
+std::vector<Step> closingSteps(const FootstepPlanner::Parameters& p, double vtheta, double seconds) {
+  FootstepPlanner fp(p);
+  fp.reset(0.0, nominalLeft(), nominalRight());
+  fp.setRequest(WalkRequest::velocity(0.0, 0.0, vtheta));
+  std::vector<Step> closing;
+  double seen_begin = -1.0;
+  for (double t = 0.0; t < seconds; t += kDt) {
+    fp.update(t, t + kHorizon);
+    const Step& s = fp.current(t);
+    if (s.t_begin == seen_begin || s.support == Support::Double) continue;
+    seen_begin = s.t_begin;
+    if ((s.swingSide() == Side::Left) == (vtheta < 0.0)) closing.push_back(s);
+  }
+  return closing;
+}
+
+Eigen::Vector2d centreAfter(const Step& s) { return 0.5 * (s.leftAtEnd().position() + s.rightAtEnd().position()); }
+
+}  // namespace
+
 TEST_CASE(turning_on_the_spot_keeps_its_centre) {
   // The turning stance (header, "Turning"): from the second stride on, the feet after every closing step are
   // parallel at the turning separation, centred on one point. Before it, limitStep widened each toe-out step
@@ -739,23 +763,9 @@ TEST_CASE(turning_on_the_spot_keeps_its_centre) {
     double vtheta, separation;
   };
   for (const Case c : {Case{0.2, 0.10}, Case{1.0, 0.1209}, Case{1.5, 0.1350}, Case{-1.5, 0.1350}, Case{2.0, 0.1511}}) {
-    FootstepPlanner fp;
-    fp.reset(0.0, nominalLeft(), nominalRight());
-    fp.setRequest(WalkRequest::velocity(0.0, 0.0, c.vtheta));
-    std::vector<Step> closing;  // the steps whose swing foot is the one turning away from the turn
-    double seen_begin = -1.0;
-    for (double t = 0.0; t < 12.0; t += kDt) {
-      fp.update(t, t + kHorizon);
-      const Step& s = fp.current(t);
-      if (s.t_begin == seen_begin || s.support == Support::Double) continue;
-      seen_begin = s.t_begin;
-      if ((s.swingSide() == Side::Left) == (c.vtheta < 0.0)) closing.push_back(s);
-    }
+    const std::vector<Step> closing = closingSteps(FootstepPlanner::Parameters{}, c.vtheta, 12.0);
     CHECK(closing.size() > 20);
     // The stride at full speed (the ramp takes up to 2 steps at 4 rad/s²): the centre after closing step k.
-    const auto centreAfter = [](const Step& s) -> Eigen::Vector2d {
-      return 0.5 * (s.leftAtEnd().position() + s.rightAtEnd().position());
-    };
     const Eigen::Vector2d c0 = centreAfter(closing[3]);
     double worst = 0.0;
     for (std::size_t k = 3; k < closing.size(); ++k) {
@@ -776,19 +786,10 @@ TEST_CASE(turning_on_the_spot_keeps_its_centre) {
   {
     FootstepPlanner::Parameters p;
     p.turning_stance = false;
-    FootstepPlanner fp(p);
-    fp.reset(0.0, nominalLeft(), nominalRight());
-    fp.setRequest(WalkRequest::velocity(0.0, 0.0, 1.5));
     std::vector<Eigen::Vector2d> centres;
-    double seen_begin = -1.0;
-    for (double t = 0.0; t < 6.0; t += kDt) {
-      fp.update(t, t + kHorizon);
-      const Step& s = fp.current(t);
-      if (s.t_begin == seen_begin || s.support == Support::Double) continue;
-      seen_begin = s.t_begin;
-      if (s.swingSide() != Side::Right) continue;  // the closing steps of a left turn
+    for (const Step& s : closingSteps(p, 1.5, 6.0)) {
       CHECK_NEAR(std::fabs(s.supportFoot().relative(s.swing_target).y), 0.10, 1e-12);
-      centres.push_back(0.5 * (s.leftAtEnd().position() + s.rightAtEnd().position()));
+      centres.push_back(centreAfter(s));
     }
     CHECK(centres.size() > 8);
     CHECK_GT((centres[8] - centres[4]).norm(), 0.01);
