@@ -25,7 +25,8 @@ for rise in default 0.5; do
   for tg in "${targets[@]}"; do
     IFS='|' read -r label req axis <<< "$tg"
     speed=$(walk "$req" "$axis" 1 --config "$cfg")
-    read -r _ steps _ touching _ lowest _ _ _ apex _ < <(python3 tools/experiments/swing_clearance.py "$work/run/trace.csv" | head -1)
+    python3 tools/experiments/swing_clearance.py "$work/run/trace.csv" > "$work/clearance.txt"  # whole: head would break its pipe
+    read -r _ steps _ touching _ lowest _ _ _ apex _ < "$work/clearance.txt"
     echo "| $rise | $label | $speed | $touching / $steps | $lowest | $apex |"
   done
 done
