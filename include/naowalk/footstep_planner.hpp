@@ -27,11 +27,13 @@
 //     separation of parallel feet from which the centred toe-out step of this request is legal (0.100 m at
 //     0.2 rad/s, 0.121 at 1.0, 0.135 at 1.5, 0.151 at 2.0 with the defaults); walking straight it is
 //     foot_separation exactly. The first step of a turn starts from the narrower stance and the centre moves
-//     once by half the difference; the stop's closing step returns to foot_separation. turning_stance = false
-//     turns from foot_separation as before: a robot with worn joints (5° of play) turns only from there (the
-//     simulated one fell turning at 1.6 rad/s from a stance of 0.105 m and wider; tools/experiments/experiments.md). Above 1.6 rad/s the
+//     once by half the difference; the stop's closing step returns to foot_separation. Above 1.6 rad/s the
 //     centred toe-out step lands further behind the support foot than max_step_backward (2 rad/s: 0.064 m),
 //     the box clips it and the plan circles again, on a smaller circle (radius ≤ 0.03 m; before, 0.08 m).
+//     Measured on the simulated Nao (tools/experiments/experiments.md, "Turning"): off the spot 0.083 → 0.013 m/s
+//     at 1.5 rad/s, 0.14 → 0.047 m/s at 2 rad/s, where the turn walked drops from 1.79 to 1.66 rad/s.
+//     turning_stance = false turns from foot_separation as before: a robot with worn joints (5° of play) turns
+//     only from there (the simulated one fell turning at 1.6 rad/s from any stance of 0.105 m or wider).
 //   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
 //     (foot_toe ahead, foot_heel behind the foot frame, ±foot_half_width sideways). A swing target is
 //     accepted only if (a) the whole swing-foot rectangle lies beyond the support foot's inner edge line
