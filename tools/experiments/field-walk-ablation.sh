@@ -6,11 +6,7 @@
 #   tools/experiments/field-walk-ablation.sh [build-dir] > results/field-walk-ablation.md
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-build=${1:-${NAOWALK_BUILD_DIR:-build}}
-sim="$build"/tools/sim/naowalk-sim
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source tools/experiments/field-walk-lib.sh
+source tools/experiments/field-walk-lib.sh "${1:-}"
 
 # name | engine settings of the variant ("" = the defaults)
 variants=(

@@ -1,5 +1,12 @@
-# Shared by field-walk-ablation.sh and field-walk-variants.sh (sourced): one walk of the field-walk targets and
-# its measurement. Needs $sim (naowalk-sim) and $work (a scratch directory).
+# Shared by the field-walk scripts (field-walk-ablation.sh, field-walk-variants.sh, swing-clearance.sh, turning.sh),
+# sourced from the repository root with the script's build-directory argument:
+#   source tools/experiments/field-walk-lib.sh "${1:-}"
+# Sets $build (the argument, $NAOWALK_BUILD_DIR or build), $sim (its naowalk-sim) and $work (a scratch directory
+# removed on exit), and defines one walk of the field-walk targets and its measurement.
+build=${1:-${NAOWALK_BUILD_DIR:-build}}
+sim="$build"/tools/sim/naowalk-sim
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 
 # The issue-13 targets: label | vx vy vtheta | axis (1 vx, 2 vy, 3 vtheta: the column of the achieved velocity)
 targets=(

@@ -5,11 +5,7 @@
 #   tools/experiments/field-walk-variants.sh [build-dir] > results/field-walk-variants.md
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-build=${1:-${NAOWALK_BUILD_DIR:-build}}
-sim="$build"/tools/sim/naowalk-sim
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source tools/experiments/field-walk-lib.sh
+source tools/experiments/field-walk-lib.sh "${1:-}"
 
 echo "80 % of each target walked 30 s from standing, balance \`both\`, per model variant (model-variants.ini):"
 echo "ground-truth speed along the requested axis (m/s, turns rad/s; robot frame of the feet, from 3 s), or the fall."

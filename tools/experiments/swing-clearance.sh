@@ -8,11 +8,7 @@
 #   tools/experiments/swing-clearance.sh [build-dir] > results/swing-clearance.md      (~2 min on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-build=${1:-${NAOWALK_BUILD_DIR:-build}}
-sim="$build"/tools/sim/naowalk-sim
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source tools/experiments/field-walk-lib.sh
+source tools/experiments/field-walk-lib.sh "${1:-}"
 
 echo "Each target walked 30 s from standing, balance \`both\`. Per run: speed along the requested axis (m/s, turns"
 echo "rad/s), then steps whose swing sole touched the floor after lift-off / steps, lowest clearance (mm), median apex (mm)."

@@ -1,16 +1,13 @@
 #!/usr/bin/env bash
 # Turning (issue 13, item 2): the velocity reached while turning, on the spot and walking, measured two ways
 # (metrics.json "velocity": the feet's midpoint once per stride, what the speed sweep reports; "torso_velocity":
-# the torso's robot-frame velocity), and the odometry after one full turn on the spot. Each request walked 30 s from standing with both controllers (the
-# planner scales a combination into its p = 1 speed region first: the "walked" column). Markdown to stdout.
+# the torso's robot-frame velocity), and the odometry after one full turn on the spot. Each request walked 30 s
+# from standing with both controllers (the planner scales a combination into its p = 1 speed region first: the
+# "walked" column). Markdown to stdout.
 #   tools/experiments/turning.sh [build-dir] > results/turning.md      (~1 min on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-build=${1:-${NAOWALK_BUILD_DIR:-build}}
-sim="$build"/tools/sim/naowalk-sim
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-source tools/experiments/field-walk-lib.sh
+source tools/experiments/field-walk-lib.sh "${1:-}"
 
 echo "Each request walked 30 s from standing, balance \`both\`, measured from 3 s: m/s and rad/s in the robot frame."
 echo "*feet*: the robot frame, the midpoint of the soles once per stride (metrics.json \"velocity\", what the speed"
