@@ -430,8 +430,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
     for (int f = 0; f < 2; ++f) {
       row.sole_xy[f] = g.sole[f].translation().head<2>();
       // Unwrapped with the torso's: the sole's yaw relative to the torso stays within ±π.
-      row.sole_yaw[f] = row.torso.theta + std::remainder(TorsoTrack::heading(g.sole[f]) - TorsoTrack::heading(g.torso),
-                                                        TorsoTrack::kTwoPi);
+      row.sole_yaw[f] = row.torso.theta + TorsoTrack::relativeHeading(g.sole[f], g.torso);
     }
     row.feet = torso.feet(g.torso, g.sole, &row.feet_spread);
     row.foot_force = g.foot_force;

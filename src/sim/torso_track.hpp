@@ -26,6 +26,12 @@ class TorsoTrack {
     return std::atan2(torso.linear()(1, 0), torso.linear()(0, 0));
   }
 
+  /// The heading of `frame` relative to the torso's, within ±π (world frames): added to the torso's unwrapped yaw
+  /// it unwraps the frame's (a sole's yaw stays within ±π of the torso's).
+  static double relativeHeading(const Eigen::Isometry3d& frame, const Eigen::Isometry3d& torso) noexcept {
+    return std::remainder(heading(frame) - heading(torso), kTwoPi);
+  }
+
   /// The start pose (world frame): the origin of every later pose().
   void start(const Eigen::Isometry3d& torso) noexcept {
     origin_ = torso.translation().head<2>();
@@ -51,8 +57,7 @@ class TorsoTrack {
   /// left and right), with their mean heading, in the start frame; the yaw unwrapped with the torso's of the last
   /// update() (`torso`, world frame, the same cycle). *spread: the angle between the two soles [rad, ≥ 0].
   Pose2 feet(const Eigen::Isometry3d& torso, const std::array<Eigen::Isometry3d, 2>& sole, double* spread) const noexcept {
-    const double h = heading(torso);
-    const double l = std::remainder(heading(sole[0]) - h, kTwoPi), r = std::remainder(heading(sole[1]) - h, kTwoPi);
+    const double l = relativeHeading(sole[0], torso), r = relativeHeading(sole[1], torso);
     if (spread) *spread = std::fabs(l - r);
     const Eigen::Vector2d p = toStart(0.5 * (sole[0].translation().head<2>() + sole[1].translation().head<2>()));
     return {p.x(), p.y(), yaw_ + 0.5 * (l + r)};
