@@ -134,13 +134,17 @@ void applyConfigText(const std::string& ini_text, ModuleConfig& config, const st
   config = c;
 }
 
-ModuleConfig loadConfigFile(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot read config file " + path);
-  std::stringstream ss;
-  ss << f.rdbuf();
+ModuleConfig loadConfigFile(const std::string& path) { return loadConfigFiles({path}); }
+
+ModuleConfig loadConfigFiles(const std::vector<std::string>& paths) {
   ModuleConfig c;
-  applyConfigText(ss.str(), c, path);
+  for (const std::string& path : paths) {
+    std::ifstream f(path);
+    if (!f) throw std::runtime_error("cannot read config file " + path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    applyConfigText(ss.str(), c, path);
+  }
   return c;
 }
 

@@ -112,4 +112,29 @@ TEST_CASE(load_from_file) {
   CHECK_THROWS_WITH(loadConfigFile(path), std::runtime_error, "cannot read config file");
 }
 
+TEST_CASE(later_files_override_earlier_ones) {
+  const std::string base = "/tmp/naowalk-test-config-base-" + std::to_string(::getpid()) + ".ini";
+  const std::string robot = "/tmp/naowalk-test-config-robot-" + std::to_string(::getpid()) + ".ini";
+  {
+    std::ofstream(base) << "[engine]\ncycle_time = 0.012\nswing.step_height = 0.015\n";
+    std::ofstream(robot) << "[engine]\nswing.step_height = 0.02\n";
+  }
+  const ModuleConfig c = loadConfigFiles({base, robot});
+  CHECK_EQ(c.engine.cycle_time, 0.012);           // the first file's, untouched by the second
+  CHECK_EQ(c.engine.swing.step_height, 0.02);     // the second file's
+  CHECK_EQ(loadConfigFiles({robot, base}).engine.swing.step_height, 0.015);  // order decides
+  CHECK_EQ(loadConfigFiles({}).engine.swing.step_height, ModuleConfig{}.engine.swing.step_height);
+  ::unlink(robot.c_str());
+  CHECK_THROWS_WITH(loadConfigFiles({base, robot}), std::runtime_error, robot.c_str());  // names the missing file
+  ::unlink(base.c_str());
+}
+
+TEST_CASE(the_shipped_robot_files_load) {
+  // Tests run in test/: the platform's file and the worn robot's on top of it, as the worn file's header says.
+  const ModuleConfig c = loadConfigFiles({"../tools/robot/v6.ini", "../tools/robot/worn-joints.ini"});
+  CHECK_EQ(c.engine.cycle_time, 0.012);
+  CHECK_EQ(c.engine.swing.step_height, 0.02);
+  CHECK(!c.engine.planner.turning_stance);
+}
+
 NAOWALK_TEST_MAIN()

@@ -3,6 +3,7 @@
 # controllers, in every variant of the simulated robot in tools/experiments/model-variants.ini (the issue-12
 # model-sensitivity variants, worn joint play included). Writes a Markdown table to stdout.
 #   tools/experiments/field-walk-variants.sh [build-dir] > results/field-walk-variants.md
+# The last row: the worn variant again, with the worn robot's parameter file tools/robot/worn-joints.ini.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 source tools/experiments/field-walk-lib.sh "${1:-}"
@@ -28,3 +29,10 @@ for name in "${names[@]}"; do
   done
   echo "$row"
 done
+# The worn robot with its own parameter file on top of the defaults (tools/robot/worn-joints.ini).
+row="| play worn (5°), tools/robot/worn-joints.ini |"
+for tg in "${targets[@]}"; do
+  IFS='|' read -r label req axis <<< "$tg"
+  row+=" $(walk "$req" "$axis" 0.8 --sim-parameters src/sim/variants/play-worn.ini --config tools/robot/worn-joints.ini) |"
+done
+echo "$row"

@@ -131,7 +131,7 @@ int main(int argc, char** argv) {
       ("device", po::value<std::string>(), "LoLA device socket (UNIX stream; default /tmp/robocup)")
       ("control", po::value<std::string>(), "control endpoint on a UNIX socket at PATH")
       ("control-port", po::value<int>(), "control endpoint on TCP 127.0.0.1:N")
-      ("config", po::value<std::string>(), "INI file with engine and module parameters (see --print-config)")
+      ("config", po::value<std::vector<std::string>>(), "INI file with engine and module parameters (see --print-config); repeatable, later files override earlier ones")
       ("log", po::value<std::string>(), "write every cycle to this cycle log (naowalk-replay reads it)")
       ("print-config", "print the full configuration as INI and exit")
       ("bench", po::value<long>(), "latency benchmark: N cycles against an in-process device server");
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
   }
   ModuleConfig cfg;
   try {
-    if (vm.count("config")) cfg = loadConfigFile(vm["config"].as<std::string>());
+    if (vm.count("config")) cfg = loadConfigFiles(vm["config"].as<std::vector<std::string>>());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "naowalk-module: %s\n", e.what());
     return 2;

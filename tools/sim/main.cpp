@@ -1,7 +1,7 @@
 // naowalk-sim — the simulated Nao (MuJoCo) serving the LoLA device socket to the locomotion module, running a
 // scenario (walk requests, pushes, initial tilt, balance configuration) and writing metrics, trace and figures.
 //
-//   naowalk-sim --scenario NAME|FILE [--config FILE] [--out DIR] [--seed N] [--external]
+//   naowalk-sim --scenario NAME|FILE [--config FILE]... (later files override) [--out DIR] [--seed N] [--external]
 //               [--balance open|avc|timing|both|full] [--seconds S] [--push-impulse NS] [--push-time T]
 //               [--push-phase S] [--push-direction left|support|swing|forward|backward] [--tilt RAD]
 //               [--physics-dt 0.001] [--period 0.01] [--realtime] [--no-figures]
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
       ("list", "list the built-in scenarios and exit")
       ("scenario", po::value<std::string>()->default_value("walk-on-spot"),
        "built-in scenario name, or a scenario file (*.json, or INI)")
-      ("config", po::value<std::string>(), "naowalk-module INI file (engine and module parameters)")
+      ("config", po::value<std::vector<std::string>>(), "naowalk-module INI file (engine and module parameters); repeatable, later files override earlier ones")
       ("sim-parameters", po::value<std::string>(), "simulator parameter file (default: the documented sim_parameters.ini)")
       ("out", po::value<std::string>(), "output directory (default out/sim/<scenario>)")
       ("seed", po::value<std::uint64_t>(), "sensor-noise seed")
@@ -287,7 +287,7 @@ int main(int argc, char** argv) {
       x.sim_parameters_path = vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>() : defaultParametersPath();
       x.sim = loadSimParameters(x.sim_parameters_path);
       if (vm.count("seed")) x.sim.seed = vm["seed"].as<std::uint64_t>();
-      if (vm.count("config")) x.engine = module::loadConfigFile(vm["config"].as<std::string>()).engine;
+      if (vm.count("config")) x.engine = module::loadConfigFiles(vm["config"].as<std::vector<std::string>>()).engine;
       if (vm.count("balance")) {
         x.balance = balanceOption(vm);
         x.has_balance = true;
@@ -363,7 +363,7 @@ int main(int argc, char** argv) {
     opt.sim = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
                                                            : defaultParametersPath());
     if (vm.count("config")) {
-      const module::ModuleConfig cfg = module::loadConfigFile(vm["config"].as<std::string>());
+      const module::ModuleConfig cfg = module::loadConfigFiles(vm["config"].as<std::vector<std::string>>());
       opt.engine = cfg.engine;
       opt.module = cfg.module;
       // The scenario names its configuration; a config file overrides it only where it says `balance` (a file
