@@ -136,8 +136,8 @@ void applyConfigText(const std::string& ini_text, ModuleConfig& config, const st
 
 ModuleConfig loadConfigFile(const std::string& path) { return loadConfigFiles({path}); }
 
-ModuleConfig loadConfigFiles(const std::vector<std::string>& paths) {
-  ModuleConfig c;
+ModuleConfig loadConfigFiles(const std::vector<std::string>& paths, const ModuleConfig& base) {
+  ModuleConfig c = base;
   for (const std::string& path : paths) {
     std::ifstream f(path);
     if (!f) throw std::runtime_error("cannot read config file " + path);

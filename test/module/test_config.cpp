@@ -124,6 +124,10 @@ TEST_CASE(later_files_override_earlier_ones) {
   CHECK_EQ(c.engine.swing.step_height, 0.02);     // the second file's
   CHECK_EQ(loadConfigFiles({robot, base}).engine.swing.step_height, 0.015);  // order decides
   CHECK_EQ(loadConfigFiles({}).engine.swing.step_height, ModuleConfig{}.engine.swing.step_height);
+  ModuleConfig defaults;
+  defaults.module.ramp_time = 0.5;  // a tool's own defaults (naowalk-sim's in-process module) stay under the files
+  CHECK_EQ(loadConfigFiles({robot}, defaults).module.ramp_time, 0.5);
+  CHECK_EQ(loadConfigFiles({robot}, defaults).engine.swing.step_height, 0.02);
   ::unlink(robot.c_str());
   CHECK_THROWS_WITH(loadConfigFiles({base, robot}), std::runtime_error, robot.c_str());  // names the missing file
   ::unlink(base.c_str());

@@ -363,7 +363,11 @@ int main(int argc, char** argv) {
     opt.sim = loadSimParameters(vm.count("sim-parameters") ? vm["sim-parameters"].as<std::string>()
                                                            : defaultParametersPath());
     if (vm.count("config")) {
-      const module::ModuleConfig cfg = module::loadConfigFiles(vm["config"].as<std::vector<std::string>>());
+      // On top of the in-process module's own defaults (RunOptions::module): a file of engine keys alone
+      // must not change the module (its ramp_time 1.0 instead of the simulator's 0.5 moved every start).
+      module::ModuleConfig base;
+      base.module = opt.module;
+      const module::ModuleConfig cfg = module::loadConfigFiles(vm["config"].as<std::vector<std::string>>(), base);
       opt.engine = cfg.engine;
       opt.module = cfg.module;
       // The scenario names its configuration; a config file overrides it only where it says `balance` (a file

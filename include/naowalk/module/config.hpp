@@ -51,9 +51,9 @@ struct ModuleConfig {
 void applyConfigText(const std::string& ini_text, ModuleConfig& config, const std::string& source = "config");
 /// Read a file and applyConfigText it. Throws std::runtime_error if the file cannot be read.
 ModuleConfig loadConfigFile(const std::string& path);
-/// The files in order, each applied on top of the ones before it: a robot's own file (a worn robot's
-/// tools/robot/worn-joints.ini) after the platform's (tools/robot/v6.ini). Throws as loadConfigFile.
-ModuleConfig loadConfigFiles(const std::vector<std::string>& paths);
+/// The files in order on top of `base`, each applied on top of the ones before it: a robot's own file (a worn
+/// robot's tools/robot/worn-joints.ini) after the platform's (tools/robot/v6.ini). Throws as loadConfigFile.
+ModuleConfig loadConfigFiles(const std::vector<std::string>& paths, const ModuleConfig& base = ModuleConfig{});
 /// The full configuration as INI text (every key, with unit and meaning as comments); parses back to itself.
 std::string configToIni(const ModuleConfig& config);
 
