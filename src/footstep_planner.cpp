@@ -91,6 +91,9 @@ FootstepPlanner::FootstepPlanner(const Parameters& p) : p_(p) {
           "finite and > min_separation");
   require(in(p.max_step_forward, 0.0, 1.0), "max_step_forward", "in [0, 1] m");
   require(in(p.max_step_backward, 0.0, 1.0), "max_step_backward", "in [0, 1] m");
+  require(in(p.turn_step_backward, 0.0, 1.0), "turn_step_backward", "in [0, 1] m");
+  require(in(p.turn_double_support_share, 0.0, 0.99), "turn_double_support_share", "in [0, 0.99]");
+  require(in(p.fast_turn_from, 0.0, 0.99), "fast_turn_from", "in [0, 0.99]");
   // cos(θ) > 0 is what keeps the no-crossing rule a simple bound on the lateral distance.
   require(in(p.max_step_turn, 0.0, 1.0), "max_step_turn", "in [0, 1] rad");
   require(in(p.start_delay, 0.0, 10.0), "start_delay", "in [0, 10] s");
@@ -277,7 +280,7 @@ Step FootstepPlanner::nextStep(const Step& last) const noexcept {
   n.swing_target = support_pose.compose(rel);
   n.planned_target = n.swing_target;
   n.t_end = n.t_begin + p_.step_duration;
-  n.double_support = p_.double_support_share * p_.step_duration;
+  n.double_support = doubleSupportShare(speed.theta) * p_.step_duration;
   n.stretch = 0.0;
   return n;
 }
@@ -333,6 +336,24 @@ double FootstepPlanner::requiredSeparation(double x, double th) const noexcept {
   return std::max(a, (a + x * si) / co);
 }
 
+double FootstepPlanner::fastTurnShare(double step_turn) const noexcept {
+  if (!(p_.max_step_turn > 0.0)) return 0.0;
+  const double turn = std::min(1.0, std::fabs(step_turn) / p_.max_step_turn);
+  return std::clamp((turn - p_.fast_turn_from) / (1.0 - p_.fast_turn_from), 0.0, 1.0);
+}
+
+double FootstepPlanner::doubleSupportShare(double vtheta) const noexcept {
+  // The toe-out step of this turn rate turns by 2·|vθ|·T (desiredRelative); both steps of the stride share it.
+  const double share = fastTurnShare(2.0 * vtheta * p_.step_duration);
+  return p_.double_support_share + share * (p_.turn_double_support_share - p_.double_support_share);
+}
+
+double FootstepPlanner::stepBackward(double step_turn) const noexcept {
+  // Only ever wider than max_step_backward: a box set wider for straight walking stays that wide turning.
+  return p_.max_step_backward +
+         fastTurnShare(step_turn) * std::max(0.0, p_.turn_step_backward - p_.max_step_backward);
+}
+
 Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) const noexcept {
   const double sg = sign(swing);
   bool changed = false;
@@ -349,7 +370,7 @@ Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) co
     return r;
   };
   th = clampTo(th, -p_.max_step_turn, p_.max_step_turn);
-  x = clampTo(x, -p_.max_step_backward, p_.max_step_forward);
+  x = clampTo(x, -stepBackward(th), p_.max_step_forward);
   y = clampTo(y, p_.min_separation, p_.max_separation);
   if (requiredSeparation(x, th) > p_.max_separation) {
     // Even the widest step crosses: reduce the turn. th = 0 is always feasible (validated

@@ -10,7 +10,8 @@
 // step with both feet on the ground, feet `foot_separation` (0.10 m) apart when walking on the spot.
 //
 // Geometry, all per step and relative to the support foot (paper-notes.md §5 "Nao step box"):
-//   x ∈ [−max_step_backward, max_step_forward], |y| ∈ [min_separation, max_separation], |θ| ≤ max_step_turn.
+//   x ∈ [−max_step_backward, max_step_forward], |y| ∈ [min_separation, max_separation], |θ| ≤ max_step_turn;
+//   a step that turns reaches further back, toward turn_step_backward at max_step_turn ("Turning" below).
 //   * Walk on the spot (= velocity 0): the swing foot lands parallel to the support foot at foot_separation,
 //     i.e. where it lifted once the feet are at the nominal stance.
 //   * Forward: the swing foot lands vx·T ahead of the support foot, so the robot centre advances vx·T per step.
@@ -27,11 +28,26 @@
 //     separation of parallel feet from which the centred toe-out step of this request is legal (0.100 m at
 //     0.2 rad/s, 0.121 at 1.0, 0.135 at 1.5, 0.151 at 2.0 with the defaults); walking straight it is
 //     foot_separation exactly. The first step of a turn starts from the narrower stance and the centre moves
-//     once by half the difference; the stop's closing step returns to foot_separation. Above 1.6 rad/s the
-//     centred toe-out step lands further behind the support foot than max_step_backward (2 rad/s: 0.064 m),
-//     the box clips it and the plan circles again, on a smaller circle (radius ≤ 0.03 m; before, 0.08 m).
+//     once by half the difference; the stop's closing step returns to foot_separation.
 //     Measured on the simulated Nao (tools/experiments/experiments.md, "Turning"): off the spot 0.083 → 0.013 m/s
-//     at 1.5 rad/s, 0.14 → 0.047 m/s at 2 rad/s, where the turn walked drops from 1.79 to 1.66 rad/s.
+//     at 1.5 rad/s, 0.14 → 0.047 m/s at 2 rad/s, where the turn walked dropped from 1.79 to 1.66 rad/s.
+//     The turning box: above 1.6 rad/s the centred toe-out step lands further behind the support foot than
+//     max_step_backward (2 rad/s: 0.064 m); clipped there, the plan circled again (radius ≤ 0.03 m, the 0.047 m/s
+//     above). Fast turns: a step that turns more than fast_turn_from (0.75) of max_step_turn — a walk turning
+//     faster than 1.5 rad/s — is fast by the share f = (|θ|/max_step_turn − fast_turn_from)/(1 − fast_turn_from)
+//     ∈ [0, 1], and everything below changes only with f, so that slower turns and straight walks keep their
+//     plan exactly. The box behind the support foot grows with f from max_step_backward to turn_step_backward
+//     (0.065 m) at max_step_turn — never narrower than max_step_backward; the speed box (speedBox) keeps
+//     max_step_backward. A Nao reaches that far back with a foot turned 1 rad out: the simulated one walks it.
+//     Fast turns' double support: at 2 rad/s every stride turned the support sole back by 0.11 rad against
+//     the turn, as the other foot lifted and the body's yaw began while the new support foot still carried
+//     15-30 N of the robot's 52; a longer double support lets it take the weight first. The double-support
+//     share of both steps of a fast turn's stride grows with the f of its toe-out step (2·|vθ|·T) from
+//     double_support_share to turn_double_support_share (0.3) at max_step_turn (2 rad/s). At 2 rad/s, both together: the turn walked 1.66 → 1.80-1.83 rad/s,
+//     0.047 → 0.016-0.019 m/s off the spot (the box alone: 1.54-1.56 rad/s, 0.026 m/s; the longer double
+//     support alone: 1.82-1.85 rad/s, circling at 0.05 m/s; 0.3 of the step was the best of 0.2, 0.25, 0.28, 0.3,
+//     0.33, 0.35, 0.4; with fast_turn_from 0, growing from straight walking on, 1.5 rad/s lost 1.40 → 1.33-1.39
+//     rad/s and drifted 0.021-0.024 instead of 0.013 m/s).
 //     turning_stance = false turns from foot_separation as before: a robot with worn joints (5° of play) turns
 //     only from there (the simulated one fell turning at 1.6 rad/s from any stance of 0.105 m or wider).
 //   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
@@ -100,6 +116,9 @@
 // | max_acceleration_theta | rad/s² | 4.0 | the same for vθ                                                    |
 // | combination_exponent | 1    | 1.0     | p of the combined-request limit (speed region below), [1, 16]      |
 // | turning_stance       | –    | true    | turn from the turning separation ("Turning" above); false: from foot_separation |
+// | fast_turn_from       | 1    | 0.75    | turn per step / max_step_turn above which a turn is fast ("Turning" above), [0, 0.99] |
+// | turn_step_backward   | m    | 0.065   | the box behind the support foot for a fast step turning max_step_turn (never below max_step_backward), [0, 1] |
+// | turn_double_support_share | 1 | 0.3  | double-support share of a fast turn of max_step_turn per step, [0, 0.99] |
 // Also: min_separation < max_separation, min_separation ≤ foot_separation ≤ max_separation and
 // foot_separation ≥ 2·foot_half_width + foot_clearance (otherwise standing feet would overlap).
 #pragma once
@@ -205,6 +224,9 @@ class FootstepPlanner {
     double max_acceleration_theta = 4.0;  ///< rad/s², change of vθ between steps (0: none)
     double combination_exponent = 1.0;    ///< p of the combined-request limit Σ|v_i/v_i,max|^p ≤ 1, [1, 16]
     bool turning_stance = true;           ///< turn from the turning separation (turningSeparation); false: foot_separation
+    double fast_turn_from = 0.75;             ///< share of max_step_turn per step above which a turn is fast ("Turning")
+    double turn_double_support_share = 0.3;   ///< double_support_share at a turn of max_step_turn per step
+    double turn_step_backward = 0.065;        ///< m, max_step_backward for a step turning max_step_turn
   };
 
   /// What setRequest did. `rejected`: Velocity mode with a non-finite component, or an invalid mode; the
@@ -273,6 +295,12 @@ class FootstepPlanner {
   /// Separation of parallel feet while walking `r`: foot_separation, or wider where the turn's toe-out step
   /// about the midpoint of parallel feet at foot_separation would break the lane rule (header, "Turning").
   double turningSeparation(const WalkRequest& r) const noexcept;
+  /// How fast a turn of step_turn per step is: 0 up to fast_turn_from of max_step_turn, 1 at max_step_turn.
+  double fastTurnShare(double step_turn) const noexcept;
+  /// double_support_share for a walk turning at vθ: toward turn_double_support_share with the stride's turn.
+  double doubleSupportShare(double vtheta) const noexcept;
+  /// The box's limit behind the support foot for a step that turns by step_turn: toward turn_step_backward.
+  double stepBackward(double step_turn) const noexcept;
   bool parallelAtNominal(const Pose2& left, const Pose2& right) const noexcept;
 
   Parameters p_;

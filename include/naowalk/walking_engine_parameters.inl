@@ -27,6 +27,9 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("planner.max_separation", p.planner.max_separation, "m", "step box: largest foot separation");
   v("planner.max_step_forward", p.planner.max_step_forward, "m", "step box: swing foot ahead of support");
   v("planner.max_step_backward", p.planner.max_step_backward, "m", "step box: swing foot behind support");
+  v("planner.fast_turn_from", p.planner.fast_turn_from, "-", "turn per step / max_step_turn above which a turn is fast");
+  v("planner.turn_step_backward", p.planner.turn_step_backward, "m", "step box behind support for a fast step turning max_step_turn");
+  v("planner.turn_double_support_share", p.planner.turn_double_support_share, "-", "double_support_share of a fast turn of max_step_turn per step");
   v("planner.max_step_turn", p.planner.max_step_turn, "rad", "step box: turn per step");
   v("planner.max_acceleration_x", p.planner.max_acceleration_x, "m/s^2", "vx change per step / step_duration (0: none)");
   v("planner.max_acceleration_y", p.planner.max_acceleration_y, "m/s^2", "vy change per step / step_duration (0: none)");

@@ -92,13 +92,23 @@ void checkPlan(const StepPlan& plan, GeometryStats& stats, const FootstepPlanner
     if (s.support == Support::Double) continue;
     ++stats.steps;
     CHECK_NEAR(s.nominalDuration(), 0.25, 1e-12);
-    CHECK_NEAR(s.double_support, 0.0125, 1e-15);
+    // Fast turns (more than fast_turn_from of the box per step): the double support grows toward
+    // turn_double_support_share with the stride's toe-out step (2·|vθ|·T), the box behind toward
+    // turn_step_backward with the step's own turn.
+    const auto fast = [&box](double turn) {
+      return std::clamp((std::min(1.0, std::fabs(turn) / box.max_step_turn) - box.fast_turn_from) / (1.0 - box.fast_turn_from), 0.0, 1.0);
+    };
+    const double grow = fast(2.0 * s.speed.theta * box.step_duration);
+    CHECK_NEAR(s.double_support,
+               box.step_duration * (box.double_support_share +
+                                    grow * (box.turn_double_support_share - box.double_support_share)), 1e-15);
     const Pose2 sup = s.supportFoot();
     const Side side = s.swingSide();
     const Pose2 rel = sup.relative(s.swing_target);
     const double sep = sign(side) * rel.y;
     // Nao step box (paper-notes.md §5).
-    CHECK_GE(rel.x, -box.max_step_backward - 1e-12);
+    const double back = box.max_step_backward + fast(rel.theta) * std::max(0.0, box.turn_step_backward - box.max_step_backward);
+    CHECK_GE(rel.x, -back - 1e-12);
     CHECK_LE(rel.x, box.max_step_forward + 1e-12);
     CHECK_GE(sep, box.min_separation - 1e-12);
     CHECK_LE(sep, box.max_separation + 1e-12);
@@ -757,8 +767,9 @@ TEST_CASE(turning_on_the_spot_keeps_its_centre) {
   // The turning stance (header, "Turning"): from the second stride on, the feet after every closing step are
   // parallel at the turning separation, centred on one point. Before it, limitStep widened each toe-out step
   // and the closing step narrowed back: 1.5 rad/s moved the centre 0.02 m per stride, on a circle. Up to
-  // 1.5 rad/s the centre stays exactly; at 2 rad/s the centred toe-out step would land 0.064 m behind the
-  // support foot, the box clips it to max_step_backward and the plan circles (radius ≤ 0.03 m).
+  // 2 rad/s the centre stays exactly: there the centred toe-out step lands 0.064 m behind the support foot,
+  // inside the turning box (turn_step_backward 0.065); clipped to the straight box's max_step_backward (0.05 m)
+  // the plan circles (radius ≤ 0.03 m).
   struct Case {
     double vtheta, separation;
   };
@@ -779,7 +790,18 @@ TEST_CASE(turning_on_the_spot_keeps_its_centre) {
     std::printf("turn %.1f rad/s on the spot: separation %.4f m, centre moves at most %.2e m over %zu strides\n",
                 c.vtheta, std::fabs(closing.back().supportFoot().relative(closing.back().swing_target).y), worst,
                 closing.size() - 3);
-    CHECK_LT(worst, std::fabs(c.vtheta) < 1.9 ? 1e-9 : 0.06);
+    CHECK_LT(worst, 1e-9);
+  }
+  // The straight box while turning (turn_step_backward = max_step_backward): at 2 rad/s the clipped toe-out
+  // step moves the centre every stride.
+  {
+    FootstepPlanner::Parameters p;
+    p.turn_step_backward = p.max_step_backward;
+    const std::vector<Step> closing = closingSteps(p, 2.0, 12.0);
+    double worst = 0.0;
+    for (std::size_t k = 3; k < closing.size(); ++k) worst = std::max(worst, (centreAfter(closing[k]) - centreAfter(closing[3])).norm());
+    CHECK_GT(worst, 0.01);
+    CHECK_LT(worst, 0.06);
   }
   // turning_stance = false: the turn starts from foot_separation again, the toe-out step is widened and the
   // closing step narrows back to 0.10 m — the plan circles (the behaviour before the turning stance).
@@ -875,6 +897,55 @@ TEST_CASE(no_allocation_in_the_cycle_path) {
   }
   const long n = AllocationCounter::count();
   CHECK_EQ(n, 0L);
+}
+
+TEST_CASE(fast_turns_get_more_double_support) {
+  // turn_double_support_share (0.3) from fast_turn_from (0.75 of max_step_turn per step, 1.5 rad/s) up to the
+  // box's 2 rad/s; straight walking and turns up to 1.5 rad/s keep double_support_share (0.05).
+  struct Case {
+    double vx, vtheta, share;
+  };
+  for (const Case c : {Case{0.2, 0.0, 0.05}, Case{0.0, 1.0, 0.05}, Case{0.0, 1.5, 0.05}, Case{0.0, 1.75, 0.175},
+                       Case{0.0, 2.0, 0.3}, Case{0.0, -2.0, 0.3}}) {
+    FootstepPlanner fp(noRamp());
+    fp.reset(0.0, nominalLeft(), nominalRight());
+    fp.setRequest(WalkRequest::velocity(c.vx, 0.0, c.vtheta));
+    run(fp, 0.0, 2.0);
+    const Step& s = fp.current(1.9);
+    CHECK(s.support != Support::Double);
+    CHECK_NEAR(s.double_support, c.share * 0.25, 1e-15);
+    CHECK_NEAR(s.nominalSwingDuration(), (1.0 - c.share) * 0.25, 1e-15);
+  }
+  // Turns up to 1.5 rad/s, walking in any direction, plan exactly as without the fast-turn rules.
+  FootstepPlanner::Parameters off;
+  off.turn_double_support_share = off.double_support_share;
+  off.turn_step_backward = off.max_step_backward;
+  for (const WalkRequest r : {WalkRequest::velocity(-0.15, 0.0, 0.5), WalkRequest::velocity(0.1, 0.0, -1.5),
+                              WalkRequest::velocity(-0.05, 0.05, 1.0), WalkRequest::velocity(0.3, 0.0, 0.0)}) {
+    FootstepPlanner a, b(off);
+    a.reset(0.0, nominalLeft(), nominalRight());
+    b.reset(0.0, nominalLeft(), nominalRight());
+    a.setRequest(r);
+    b.setRequest(r);
+    run(a, 0.0, 3.0);
+    run(b, 0.0, 3.0);
+    CHECK_EQ(a.plan().size(), b.plan().size());
+    for (std::size_t i = 0; i < a.plan().size(); ++i) {
+      const Step &x = a.plan()[i], &y = b.plan()[i];
+      CHECK(x.swing_target.x == y.swing_target.x && x.swing_target.y == y.swing_target.y &&
+            x.swing_target.theta == y.swing_target.theta && x.double_support == y.double_support);
+    }
+  }
+  // The parameters are checked.
+  FootstepPlanner::Parameters p;
+  p.turn_double_support_share = 1.0;
+  CHECK_THROWS_WITH(FootstepPlanner{p}, std::invalid_argument, "turn_double_support_share");
+  p = FootstepPlanner::Parameters{};
+  p.fast_turn_from = -0.1;
+  CHECK_THROWS_WITH(FootstepPlanner{p}, std::invalid_argument, "fast_turn_from");
+  p = FootstepPlanner::Parameters{};
+  p.turn_step_backward = 2.0;
+  CHECK_THROWS_WITH(FootstepPlanner{p}, std::invalid_argument, "turn_step_backward");
 }
 
 NAOWALK_TEST_MAIN()
