@@ -1,18 +1,26 @@
 // The field walk (issue 13): the simulated Nao, driven by the locomotion module through its socket, walks forward
-// at 0.25 m/s, sideways (left) at 0.15 m/s and turns at 1.6 rad/s, each for 15 s from standing with both of the
-// paper's balance controllers (`both`, the issue's configuration) and default parameters. Each must still stand at the end, and the speed it really reached
-// (ground-truth feet once per stride, robot frame, over the steady part from 3 s to 15 s: strideVelocity) must be within 15 % of
-// the request along the requested axis. The requests are those of a field walk (B-Human walks 0.23 m/s forward,
-// 0.19–0.20 sideways, 1.57–1.75 rad/s; src/sim/model/README.md §8).
+// at 0.25 m/s, sideways (left) at 0.15 m/s and turns at 1.6 rad/s (and at 2 rad/s, on the spot within 0.03 m/s),
+// each for 15 s from standing with both of the paper's balance controllers (`both`, the issue's configuration) and
+// default parameters. Each must still stand at the end, and the speed it really reached (ground-truth feet once per
+// stride, robot frame, over the steady part from 3 s to 15 s: strideVelocity) must be within 15 % of the request
+// along the requested axis. The requests are those of a field walk (B-Human walks 0.23 m/s forward, 0.19–0.20
+// sideways, 1.57–1.75 rad/s; src/sim/model/README.md §8).
+//
+// A worn robot (issue 13, item 6): with 5° of play at every leg joint (src/sim/variants/play-worn.ini, B-Human's
+// "worn joints" threshold) the defaults fall walking backward at 0.16 m/s and turning at 1.6 rad/s (80 % of the
+// field-walk targets; after 4.4 and 3.9 s), and the worn robot's parameter file tools/robot/worn-joints.ini (a
+// 20 mm swing lift: the hanging swing leg lifted its sole 4 mm of 13; no turning stance) walks both.
 #include "check.hpp"
 
 #if NAOWALK_SIM_HAS_SERVER
+#include "naowalk/module/config.hpp"
 #include "naowalk/sim/scenario.hpp"
 
 #include "../../src/sim/walk_velocity.hpp"
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 using namespace naowalk;
 using namespace naowalk::sim;
@@ -23,9 +31,15 @@ constexpr double kSeconds = 15.0;
 constexpr double kSteadyFrom = 3.0;
 constexpr double kTolerance = 0.15;  // of the request
 
-/// Walk (vx, vy, vθ) for 15 s from standing; check the end state and the achieved speed along `axis`
-/// (0 vx, 1 vy, 2 vθ).
-void fieldWalk(const char* what, double vx, double vy, double vtheta, int axis) {
+/// The simulated robot and the engine's parameters: the defaults, or files (paths relative to test/, where the
+/// tests run).
+struct Robot {
+  std::string sim_parameters;  ///< empty: the documented defaults
+  std::string engine_config;   ///< empty: the engine's defaults
+};
+
+/// Walk (vx, vy, vθ) for 15 s from standing with `both`; print the outcome and the speed reached from 3 s.
+RunResult walk(const char* what, double vx, double vy, double vtheta, const Robot& robot = {}) {
   Scenario s;
   s.name = what;
   s.balance = BalanceMode::Both;
@@ -38,29 +52,62 @@ void fieldWalk(const char* what, double vx, double vy, double vtheta, int axis) 
   e.vtheta = vtheta;
   s.events.push_back(e);
   RunOptions o;
-  o.sim = loadSimParameters(defaultParametersPath());  // the documented defaults, noise on
+  o.sim = loadSimParameters(robot.sim_parameters.empty() ? defaultParametersPath() : robot.sim_parameters);
+  if (!robot.engine_config.empty()) o.engine = module::loadConfigFile(robot.engine_config).engine;
   const RunResult r = runScenario(s, o);
+  const WalkVelocity v = strideVelocity(r.trace, kSteadyFrom, kSeconds);
+  const std::string on = (robot.sim_parameters.empty() ? "" : ", " + robot.sim_parameters) +
+                         (robot.engine_config.empty() ? "" : ", " + robot.engine_config);
+  std::printf("%s (%s%s): requested (%.3f, %.3f, %.3f), fell %s, state %s; achieved from %.0f s (%.3f, %.3f, %.3f); "
+              "torso at the end (%.3f, %.3f, %.3f)\n",
+              what, balanceModeName(s.balance), on.c_str(), vx, vy, vtheta,
+              r.fell ? ("at " + std::to_string(r.fall_time) + " s").c_str() : "no", r.final_state.c_str(), kSteadyFrom,
+              v.vx, v.vy, v.vtheta, r.torso_end.x, r.torso_end.y, r.torso_end.theta);
+  return r;
+}
+
+/// walk() and check: standing and walking at the end, no missed answer, the speed along `axis` (0 vx, 1 vy, 2 vθ)
+/// within 15 % of the request, and with max_drift ≥ 0 the speed off that axis (turning: off the spot) at most that.
+void fieldWalk(const char* what, double vx, double vy, double vtheta, int axis, double max_drift = -1.0,
+               const Robot& robot = {}) {
+  const RunResult r = walk(what, vx, vy, vtheta, robot);
   const WalkVelocity v = strideVelocity(r.trace, kSteadyFrom, kSeconds);
   const double requested[3] = {vx, vy, vtheta};
   const double achieved[3] = {v.vx, v.vy, v.vtheta};
-  std::printf("%s (%s): requested (%.3f, %.3f, %.3f), fell %s, state %s; achieved from %.0f s (%.3f, %.3f, %.3f) "
-              "= %.0f %% of the request; torso at the end (%.3f, %.3f, %.3f)\n",
-              what, balanceModeName(s.balance), vx, vy, vtheta,
-              r.fell ? ("at " + std::to_string(r.fall_time) + " s").c_str() : "no", r.final_state.c_str(), kSteadyFrom,
-              v.vx, v.vy, v.vtheta, 100.0 * achieved[axis] / requested[axis], r.torso_end.x, r.torso_end.y,
-              r.torso_end.theta);
   CHECK(!r.fell);
   CHECK(r.final_state == "walking");
   CHECK_EQ(r.missed_answers, 0u);
   CHECK(v.valid);
   CHECK_NEAR(achieved[axis], requested[axis], kTolerance * std::fabs(requested[axis]));
+  if (max_drift >= 0.0) CHECK_LE(std::hypot(v.vx, v.vy), max_drift);
 }
+
+const Robot kWorn{"../src/sim/variants/play-worn.ini", ""};
+const Robot kWornWithItsFile{"../src/sim/variants/play-worn.ini", "../tools/robot/worn-joints.ini"};
 
 }  // namespace
 
 TEST_CASE(forward_0_25_m_s) { fieldWalk("forward", 0.25, 0.0, 0.0, 0); }
 TEST_CASE(sideways_left_0_15_m_s) { fieldWalk("sideways left", 0.0, 0.15, 0.0, 1); }
 TEST_CASE(turn_1_6_rad_s) { fieldWalk("turn left", 0.0, 0.0, 1.6, 2); }
+// The box's 2 rad/s on the spot (footstep_planner.hpp, "Turning": fast turns): measured 30 s 0.90–0.91 of the
+// request, 0.016–0.019 m/s off the spot; without the fast-turn box and double support 0.83, drifting 0.047 m/s.
+TEST_CASE(turn_right_2_0_rad_s_on_the_spot) { fieldWalk("turn right", 0.0, 0.0, -2.0, 2, 0.03); }
+
+TEST_CASE(worn_robot_backward_0_16_m_s) {
+  CHECK(walk("worn, backward", -0.16, 0.0, 0.0, kWorn).fell);  // the defaults drag the feet and tip over the heels
+  fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWornWithItsFile);  // measured −0.153 m/s over 30 s
+}
+
+TEST_CASE(worn_robot_turn_1_6_rad_s) {
+  CHECK(walk("worn, turn left", 0.0, 0.0, 1.6, kWorn).fell);  // the turning stance falls on the worn robot
+  // It holds with its file, slower: 1.1 rad/s over 30 s, and circles (the turning stance is off).
+  const RunResult r = walk("worn, turn left", 0.0, 0.0, 1.6, kWornWithItsFile);
+  CHECK(!r.fell);
+  CHECK(r.final_state == "walking");
+  CHECK_EQ(r.missed_answers, 0u);
+  CHECK(strideVelocity(r.trace, kSteadyFrom, kSeconds).vtheta > 0.8);
+}
 
 #endif  // without the module library there is no closed loop to test
 
