@@ -43,11 +43,14 @@
 //     the turn, as the other foot lifted and the body's yaw began while the new support foot still carried
 //     15-30 N of the robot's 52; a longer double support lets it take the weight first. The double-support
 //     share of both steps of a fast turn's stride grows with the f of its toe-out step (2·|vθ|·T) from
-//     double_support_share to turn_double_support_share (0.3) at max_step_turn (2 rad/s). At 2 rad/s, both together: the turn walked 1.66 → 1.80-1.83 rad/s,
-//     0.047 → 0.016-0.019 m/s off the spot (the box alone: 1.54-1.56 rad/s, 0.026 m/s; the longer double
-//     support alone: 1.82-1.85 rad/s, circling at 0.05 m/s; 0.3 of the step was the best of 0.2, 0.25, 0.28, 0.3,
-//     0.33, 0.35, 0.4; with fast_turn_from 0, growing from straight walking on, 1.5 rad/s lost 1.40 → 1.33-1.39
-//     rad/s and drifted 0.021-0.024 instead of 0.013 m/s).
+//     double_support_share to turn_double_support_share (0.3) at max_step_turn (2 rad/s).
+//     At 2 rad/s (balance both), both together: the turn walked 1.66 → 1.80-1.84 rad/s, 0.047 → 0.012-0.019 m/s
+//     off the spot, and no swing sole touched the floor (6 of 210 steps did). The box alone: 1.54-1.56 rad/s,
+//     0.026 m/s; the longer double support alone: 1.82-1.85 rad/s, circling at 0.05 m/s; 0.3 of the step was the
+//     best of 0.2, 0.25, 0.28, 0.3, 0.33, 0.35, 0.4; with fast_turn_from 0 (growing from straight walking on)
+//     1.5 rad/s lost 1.40 → 1.33-1.39 rad/s and drifted 0.021-0.024 instead of 0.013 m/s. Not solved: balance
+//     full (step location) at 2 rad/s turns 1.42-1.75 rad/s and fell in 2 of 32 runs of 30 s (0 of 32 before,
+//     at 1.57-1.76 rad/s, drifting 0.07 m/s): its step location acts on the fast turn's own capture-point error.
 //     turning_stance = false turns from foot_separation as before: a robot with worn joints (5° of play) turns
 //     only from there (the simulated one fell turning at 1.6 rad/s from any stance of 0.105 m or wider).
 //   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
