@@ -37,6 +37,8 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
   require(std::isfinite(p.window) && p.window >= 0.0 && p.window <= 1.0, "window", "in [0, 1] s");
   require(std::isfinite(p.com_shift) && p.com_shift >= 0.0 && p.com_shift <= 1.0, "com_shift", "in [0, 1]");
   require(std::isfinite(p.push_error) && p.push_error > 0.0, "push_error", "> 0 m");
+  require(std::isfinite(p.fast_turn_push_error) && p.fast_turn_push_error >= p.push_error, "fast_turn_push_error",
+          ">= push_error");
   require(std::isfinite(p.after_switch) && p.after_switch >= 0.0 && p.after_switch <= 0.2, "after_switch",
           "in [0, 0.2] s");
   require(std::isfinite(p.bias_time) && p.bias_time >= 0.0 && p.bias_time <= 60.0, "bias_time", "in [0, 60] s");
@@ -78,7 +80,8 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   const Eigen::Vector2d xi_m = in.measured_com - Eigen::Vector2d(out.bias, 0.0) + in.measured_velocity / omega_;
   const Eigen::Vector2d xi_c = in.commanded_com + in.commanded_velocity / omega_;
   out.error = (xi_m - xi_c) * std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
-  push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error;
+  const double f = std::isfinite(in.fast_turn) ? std::clamp(in.fast_turn, 0.0, 1.0) : 0.0;
+  push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error + f * (p_.fast_turn_push_error - p_.push_error);
   out.push_detected = push_;
 
   Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);

@@ -366,6 +366,7 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
     in.commanded_velocity = Eigen::Rotation2Dd(-support.theta) * Eigen::Vector2d(state_x_.y(), state_y_.y());
     in.time_to_switch = current.t_end - params_.zmp.lead_time - t;
     in.swing_side = current.swingSide();
+    in.fast_turn = planner_.fastTurn(current);
   }
   in.active = single && usesStepLocation(balance_) && !telemetry_.estimate.anyFault();
   telemetry_.location = location_.update(in);

@@ -48,9 +48,11 @@
 //     off the spot, and no swing sole touched the floor (6 of 210 steps did). The box alone: 1.54-1.56 rad/s,
 //     0.026 m/s; the longer double support alone: 1.82-1.85 rad/s, circling at 0.05 m/s; 0.3 of the step was the
 //     best of 0.2, 0.25, 0.28, 0.3, 0.33, 0.35, 0.4; with fast_turn_from 0 (growing from straight walking on)
-//     1.5 rad/s lost 1.40 → 1.33-1.39 rad/s and drifted 0.021-0.024 instead of 0.013 m/s. Not solved: balance
-//     full (step location) at 2 rad/s turns 1.42-1.75 rad/s and fell in 2 of 32 runs of 30 s (0 of 32 before,
-//     at 1.57-1.76 rad/s, drifting 0.07 m/s): its step location acts on the fast turn's own capture-point error.
+//     1.5 rad/s lost 1.40 → 1.33-1.39 rad/s and drifted 0.021-0.024 instead of 0.013 m/s. Balance full (step
+//     location) took the fast turn's own capture-point error for pushes (2 of 32 runs of 30 s fell); with its
+//     push threshold raised in fast turns (step_location_controller.hpp, fast_turn_push_error; fastTurn below)
+//     it turns 1.70-1.89 rad/s at 2 rad/s, ≤ 0.016 m/s off the spot, 0 of 32 fell (before the fast-turn rules:
+//     1.57-1.76 rad/s, drifting 0.07 m/s).
 //     turning_stance = false turns from foot_separation as before: a robot with worn joints (5° of play) turns
 //     only from there (the simulated one fell turning at 1.6 rad/s from any stance of 0.105 m or wider).
 //   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
@@ -280,6 +282,9 @@ class FootstepPlanner {
   Pose2 limitStep(Side swing_side, const Pose2& relative, bool* clipped = nullptr) const noexcept;
 
   const StepPlan& plan() const noexcept { return plan_; }
+  /// The fast-turn share f ∈ [0, 1] of the stride `s` belongs to ("Turning": 0 up to 1.5 rad/s, 1 at 2 rad/s),
+  /// from the speed it walks; the step location controller raises its push threshold with it.
+  double fastTurn(const Step& s) const noexcept { return fastTurnShare(2.0 * s.speed.theta * p_.step_duration); }
   const Step& current(double t) const noexcept { return plan_[plan_.indexAt(t)]; }
   const Parameters& parameters() const noexcept { return p_; }
   /// The request in force (as reported in RequestReport::applied).

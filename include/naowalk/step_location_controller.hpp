@@ -42,6 +42,13 @@
 // * push_detected: an error of more than push_error (0.12 m) is a push, not the gait's own lag (undisturbed
 //   walking at 0.3 m/s or turning at 2 rad/s reaches |e| ≈ 0.10 m); the engine raises the sagittal gyro
 //   balance gains for the rest of that step (sagittal_balance.hpp push_gain_scale).
+//   Fast turns (FootstepPlanner, "Turning": above 1.5 rad/s) raise the threshold toward fast_turn_push_error:
+//   there the turn's own error reaches 0.10-0.2 m (the robot leans back 0.06-0.14 rad, its soles slip), every
+//   other step counted as a push, the doubled gyro gains and the frozen bias filter then made the configuration
+//   `full` fall turning at 2 rad/s in 2 of 32 runs of 30 s (seeds 1-16 each way) and turn 1.42-1.75 rad/s; with
+//   0.3 m at 2 rad/s all 32 hold at 1.70-1.89 rad/s (without the gain doubling both falls held too). Slower turns
+//   and straight walking keep push_error (the push envelope is unchanged); a global 0.3 m cost it forward pushes
+//   on the spot 3.67 → 3.38 N·s.
 // * Frozen after the exchange of the pendulum origin (Δt_switch ≤ −after_switch, default 0): the ZMP reference is
 //   already on the swing foot there; moving it then shifts the reference under a foot that carries the robot.
 // * Gain 0.5 and at most 0.04 m sagittally: the measured CoM includes the torso's rotation, which the compliant
@@ -77,6 +84,7 @@
 // | max_rate          | m/s  | 1.0     | largest change of Δu per second (per axis), (0, 10]                   |
 // | com_shift         | –    | 0.5     | share of a sagittal relocation also applied to the commanded CoM (engine), [0, 1] |
 // | push_error        | m    | 0.12    | |e| beyond this counts as a push (Output::push_detected), > 0            |
+// | fast_turn_push_error | m | 0.3     | the same at the box's fastest turn (Input::fast_turn = 1; linear in f), ≥ push_error |
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
 // | after_switch      | s    | 0.0     | keep acting this long after the switch, [0, 0.2] (0.03 gained nothing on late swing-side pushes) |
 // | bias_time         | s    | 5.0     | time constant of the sagittal measured − commanded CoM offset removed as bias, [0, 60]; 0: off |
@@ -113,6 +121,7 @@ class StepLocationController {
     double after_switch = 0.0;
     double com_shift = 0.5;
     double push_error = 0.12;
+    double fast_turn_push_error = 0.3;
     double bias_time = 5.0;
   };
 
@@ -126,6 +135,7 @@ class StepLocationController {
     double step_begin = 0.0;      ///< t_begin of the current step: a new value starts from Δu = 0
     double cycle_time = 0.01;     ///< s
     bool active = false;          ///< single support, configuration `full`, measurement valid
+    double fast_turn = 0.0;       ///< the stride's fast-turn share f ∈ [0, 1] (FootstepPlanner::fastTurn)
   };
 
   struct Output {

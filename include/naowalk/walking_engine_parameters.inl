@@ -92,6 +92,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("location.after_switch", p.location.after_switch, "s", "keep acting this long after the switch");
   v("location.com_shift", p.location.com_shift, "-", "share of a sagittal relocation applied to the commanded CoM");
   v("location.push_error", p.location.push_error, "m", "capture-point error at the switch that counts as a push");
+  v("location.fast_turn_push_error", p.location.fast_turn_push_error, "m", "the same at the box's fastest turn (linear from 1.5 rad/s)");
   v("location.bias_time", p.location.bias_time, "s", "time constant of the CoM offset removed as bias (0: off)");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");

@@ -914,6 +914,7 @@ TEST_CASE(fast_turns_get_more_double_support) {
     const Step& s = fp.current(1.9);
     CHECK(s.support != Support::Double);
     CHECK_NEAR(s.double_support, c.share * 0.25, 1e-15);
+    CHECK_NEAR(fp.fastTurn(s), (c.share - 0.05) / 0.25, 1e-12);  // the share f the double support grew with
     CHECK_NEAR(s.nominalSwingDuration(), (1.0 - c.share) * 0.25, 1e-15);
   }
   // Turns up to 1.5 rad/s, walking in any direction, plan exactly as without the fast-turn rules.

@@ -133,6 +133,8 @@ TEST_CASE(parameters_are_validated_by_name) {
                     "push_error");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.bias_time = -1.0; })), std::invalid_argument,
                     "bias_time");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.fast_turn_push_error = 0.1; })),
+                    std::invalid_argument, "fast_turn_push_error");  // below push_error
 }
 
 TEST_CASE(a_lasting_sagittal_com_offset_is_removed_as_bias_and_a_push_is_not) {
@@ -191,6 +193,25 @@ TEST_CASE(a_push_is_an_error_beyond_push_error_latched_for_the_step) {
   StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
   next.step_begin = 1.25;
   CHECK(!c.update(next).push_detected);  // until the next step
+}
+
+TEST_CASE(a_fast_turn_raises_the_push_threshold) {
+  // push_error 0.12 m walking straight or turning up to 1.5 rad/s (f = 0), fast_turn_push_error 0.3 m at the box's
+  // 2 rad/s (f = 1), linear in between: 0.21 m at f = 0.5. Non-finite f counts as 0, f outside [0, 1] is clamped.
+  const auto detected = [](double error, double f) {
+    StepLocationController c;
+    StepLocationController::Input in = pushed(c, error / std::exp(c.omega() * 0.1), 0.0, 0.1);
+    in.fast_turn = f;
+    return c.update(in).push_detected;
+  };
+  CHECK(detected(0.13, 0.0));
+  CHECK(!detected(0.13, 1.0));
+  CHECK(!detected(0.29, 1.0));
+  CHECK(detected(0.31, 1.0));
+  CHECK(!detected(0.20, 0.5));
+  CHECK(detected(0.22, 0.5));
+  CHECK(!detected(0.29, 7.0));
+  CHECK(detected(0.13, kNaN));
 }
 
 TEST_CASE(lipm_prediction_is_the_closed_form_solution) {
