@@ -16,23 +16,22 @@ targetHeader "model variant"
 awk '/^\[/ { name = substr($0, 2, length($0) - 2); print "@" name; next }
      /^[a-z_]+\.[a-z_]+ *=/ { split($0, kv, "="); split(kv[1], gk, "."); gsub(/ /, "", gk[2]); print gk[1] "|" gk[2] "|" kv[2] }' \
   tools/experiments/model-variants.ini > "$work/variants.txt"
+# variantRow NAME [naowalk-sim arguments...]: one table row, every target walked at 80 % with those arguments.
+variantRow() {
+  local row="| $1 |" tg label req axis; shift
+  for tg in "${targets[@]}"; do
+    IFS='|' read -r label req axis <<< "$tg"
+    row+=" $(walk "$req" "$axis" 0.8 "$@") |"
+  done
+  echo "$row"
+}
 names=(); while IFS= read -r l; do [[ $l == @* ]] && names+=("${l#@}"); done < "$work/variants.txt"
 for name in "${names[@]}"; do
   file="$work/variant.ini"; : > "$file"
   awk -v n="$name" '$0 == "@" n { on = 1; next } /^@/ { on = 0 } on { split($0, f, "|"); printf "[%s]\n%s = %s\n", f[1], f[2], f[3] }' \
     "$work/variants.txt" > "$file"
   args=(); [ -s "$file" ] && args=(--sim-parameters "$file")
-  row="| $name |"
-  for tg in "${targets[@]}"; do
-    IFS='|' read -r label req axis <<< "$tg"
-    row+=" $(walk "$req" "$axis" 0.8 "${args[@]}") |"
-  done
-  echo "$row"
+  variantRow "$name" "${args[@]}"
 done
-# The worn robot with its own parameter file on top of the defaults (tools/robot/worn-joints.ini).
-row="| play worn (5°), tools/robot/worn-joints.ini |"
-for tg in "${targets[@]}"; do
-  IFS='|' read -r label req axis <<< "$tg"
-  row+=" $(walk "$req" "$axis" 0.8 --sim-parameters src/sim/variants/play-worn.ini --config tools/robot/worn-joints.ini) |"
-done
-echo "$row"
+variantRow "play worn (5°), tools/robot/worn-joints.ini" \
+  --sim-parameters src/sim/variants/play-worn.ini --config tools/robot/worn-joints.ini
