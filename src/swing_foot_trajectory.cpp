@@ -29,7 +29,8 @@ SwingFootTrajectory::SwingFootTrajectory(const Parameters& p) : p_(p) {
 }
 
 SwingFootTrajectory::Sample SwingFootTrajectory::evaluate(const Pose2& from_in, const Pose2& to_in, double elapsed,
-                                                          double nominal_swing, double remaining) const noexcept {
+                                                          double nominal_swing, double remaining,
+                                                          double step_height) const noexcept {
   const Pose2 from = sanitized(from_in), to = sanitized(to_in);
   Sample out;
   const Eigen::Vector2d d = to.position() - from.position();
@@ -65,7 +66,7 @@ SwingFootTrajectory::Sample SwingFootTrajectory::evaluate(const Pose2& from_in, 
   const double u1 = std::min(elapsed / rise, 1.0);
   const double u2 = std::min(remaining / fall, 1.0);
   const double z1 = bez(u1), z2 = bez(u2);
-  const double h = p_.step_height;
+  const double h = std::isfinite(step_height) && step_height > 0.0 ? step_height : 0.0;
   if (z1 <= z2) {
     out.position.z() = h * z1;
     out.velocity.z() = u1 < 1.0 ? h * bezDot(u1) / rise : 0.0;

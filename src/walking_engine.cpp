@@ -132,6 +132,7 @@ WalkingEngine::WalkingEngine(const Parameters& p)
       planner_(params_.planner),
       zmp_(params_.zmp),
       swing_(params_.swing),
+      lift_(params_.lift),
       kinematics_(params_.kinematics),
       estimator_(estimatorParameters(params_)),
       avc_(avcParameters(params_)),
@@ -172,6 +173,7 @@ void WalkingEngine::reset() noexcept {
   estimator_.reset();
   avc_.reset(state_y_);
   sagittal_.reset();
+  lift_.reset();
   location_.reset();
   calibrator_.reset();
   timing_.setTargetEnergy(calibrator_.target());
@@ -220,7 +222,8 @@ WalkingEngine::FeetPose WalkingEngine::feetAt(double t) const noexcept {
   if (t > step.swingBegin()) {
     const SwingFootTrajectory::Sample s =
         swing_.evaluate(support.relative(from), support.relative(step.swing_target), t - step.swingBegin(),
-                        step.nominalSwingDuration(), std::max(0.0, step.t_end - t));
+                        step.nominalSwingDuration(), std::max(0.0, step.t_end - t),
+                        params_.swing.step_height + lift_.extra(step.swingSide()));
     const Eigen::Vector2d p = support.toParent(s.position.head<2>());
     swing = groundPose(p.x(), p.y(), s.position.z(), support.theta + s.yaw);
   }
@@ -285,6 +288,11 @@ Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, do
   // halves the cost of the measured CoM.
   in.com_torso = (upper_body_moment_ + massMoment(sensors.position, Link::LPelvis, Link::RAnkle)) / totalMass();
   in.support_sole_torso = kinematics_.forward(side, LegKinematics::legAngles(sensors.position, side));
+  // The lift the swing leg really makes (the encoders measure the link side of the gears; SwingLiftAdaptation).
+  const Side swing_side = other(side);
+  const Eigen::Isometry3d swing_sole_torso =
+      kinematics_.forward(swing_side, LegKinematics::legAngles(sensors.position, swing_side));
+  telemetry_.swing_height_measured = (in.support_sole_torso.inverse(Eigen::Isometry) * swing_sole_torso).translation().z();
   in.commanded_torso_roll = 0.0;  // the torso is commanded upright (yaw and a constant pitch only)
   in.commanded_com = Eigen::Vector2d(state_x_.x(), state_y_.x());
   in.support_pose = side == Side::Left ? current.left : current.right;
@@ -468,6 +476,11 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   // 3b. Step location (beyond the paper, `full`): may move this step's swing target toward the measured capture
   //     point; the steps after it are re-planned from the moved foot, again before the preview is sampled.
   locateStep(now, t);
+  // 3c. The lift of the next steps from the lift the swing leg really made (swing_lift_adaptation.hpp).
+  const bool single = now.support != Support::Double;
+  lift_.update({now.t_begin, single && t >= now.swingBegin(), single ? now.swingSide() : Side::Left,
+                telemetry_.swing_height_measured, usesStepLocation(balance_) && telemetry_.location.push_detected});
+  telemetry_.lift_extra = single ? lift_.extra(now.swingSide()) : 0.0;
 
   // 4. ZMP reference p_{k+1} .. p_{k+N} (paper-notes.md §1: the column starts one sample ahead).
   zmp_.fill(planner_.plan(), t, T, N, ref_x_.data(), ref_y_.data());

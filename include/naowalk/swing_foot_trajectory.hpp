@@ -60,7 +60,12 @@ class SwingFootTrajectory {
   /// duration, `remaining` = time left until touchdown (= nominal_swing − elapsed unless the step was
   /// stretched). Velocities are the analytic time derivatives, with `remaining` decreasing as time goes on.
   Sample evaluate(const Pose2& from, const Pose2& to, double elapsed, double nominal_swing,
-                  double remaining) const noexcept;
+                  double remaining) const noexcept {
+    return evaluate(from, to, elapsed, nominal_swing, remaining, p_.step_height);
+  }
+  /// The same with the apex height `step_height` instead of the parameter's (a non-finite or negative one: 0).
+  Sample evaluate(const Pose2& from, const Pose2& to, double elapsed, double nominal_swing, double remaining,
+                  double step_height) const noexcept;
 
   const Parameters& parameters() const noexcept { return p_; }
 

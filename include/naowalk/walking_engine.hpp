@@ -22,6 +22,7 @@
 #include "naowalk/step_location_controller.hpp"
 #include "naowalk/step_timing_controller.hpp"
 #include "naowalk/swing_foot_trajectory.hpp"
+#include "naowalk/swing_lift_adaptation.hpp"
 #include "naowalk/types.hpp"
 #include "naowalk/zmp_reference.hpp"
 
@@ -101,6 +102,8 @@ struct Telemetry {
   double step_stretch = 0.0;        ///< s of delay added to the current step so far
   double target_energy = 0.0;       ///< E_t in use [m²/s²]
   bool target_energy_calibrated = false;  ///< E_t measured on this robot's nominal gait
+  double swing_height_measured = 0.0;  ///< m, swing sole above the support sole, FK of the measured joints
+  double lift_extra = 0.0;             ///< m, lift added to swing.step_height (SwingLiftAdaptation)
 };
 
 /// The engine's step-timing parameters: the paper's, with halfway_fraction 0.30 (WalkingEngine::Parameters::timing).
@@ -127,6 +130,7 @@ class WalkingEngine {
   /// | planner.* | | | FootstepPlanner::Parameters |
   /// | zmp.* | | | ZmpReference::Parameters |
   /// | swing.* | | | SwingFootTrajectory::Parameters (engine defaults step_height 0.013 m, travel_share 0.8, rise_share 0.3, see below) |
+  /// | lift.* | | | SwingLiftAdaptation::Parameters (the measured lift raises the commanded one) |
   /// | kinematics.* | | | LegKinematics::Parameters |
   /// | estimator.* | | | StateEstimator::Parameters (cycle_time is taken from above) |
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
@@ -164,6 +168,7 @@ class WalkingEngine {
     /// instead of 0.181). The descent keeps the last half: descending in 0.3 as well left no step touching but
     /// cost 0.3–0.4 N·s of the swing-side push envelope.
     SwingFootTrajectory::Parameters swing{0.013, 0.8, 0.3};
+    SwingLiftAdaptation::Parameters lift;
     LegKinematics::Parameters kinematics;
     StateEstimator::Parameters estimator;
     AngularVelocityController::Parameters avc;
@@ -243,6 +248,7 @@ class WalkingEngine {
   FootstepPlanner planner_;
   ZmpReference zmp_;
   SwingFootTrajectory swing_;
+  SwingLiftAdaptation lift_;
   LegKinematics kinematics_;
   StateEstimator estimator_;
   AngularVelocityController avc_;

@@ -64,7 +64,8 @@ void writeTraceCsv(const RunResult& r, std::ostream& o) {
        "fallen";
   for (std::size_t j = 0; j < kJointCount; ++j) o << ",q_" << jointName(static_cast<Joint>(j));
   o << ",sole_l_x,sole_l_y,sole_r_x,sole_r_y,clearance_l,clearance_r,com_meas_x,com_meas_y,com_meas_vy,"
-       "sagittal_ankle,location_error_x,location_error_y,location_dx,location_dy,sole_yaw_l,sole_yaw_r,torso_yaw_cmd\n";
+       "sagittal_ankle,location_error_x,location_error_y,location_dx,location_dy,sole_yaw_l,sole_yaw_r,torso_yaw_cmd,"
+       "swing_height_meas,lift_extra\n";
   for (const TraceRow& w : r.trace) {
     const double vals[] = {w.time, w.com.x(), w.com.y(), w.com.z(), w.com_velocity.y(), w.zmp.x(), w.zmp.y(),
                            w.com_cmd.x(), w.com_cmd.y(), w.zmp_ref.x(), w.zmp_ref.y(), w.torso_roll, w.torso_pitch,
@@ -98,7 +99,8 @@ void writeTraceCsv(const RunResult& r, std::ostream& o) {
     for (double v : {w.sole_xy[0].x(), w.sole_xy[0].y(), w.sole_xy[1].x(), w.sole_xy[1].y(), w.sole_clearance[0],
                      w.sole_clearance[1], w.com_measured.x(), w.com_measured.y(), w.com_measured_vy, w.sagittal_ankle,
                      w.location_error.x(), w.location_error.y(), w.location_correction.x(),
-                     w.location_correction.y(), w.sole_yaw[0], w.sole_yaw[1], w.torso_yaw_cmd}) {
+                     w.location_correction.y(), w.sole_yaw[0], w.sole_yaw[1], w.torso_yaw_cmd, w.swing_height_measured,
+                     w.lift_extra}) {
       o << ',';
       num(o, v);
     }

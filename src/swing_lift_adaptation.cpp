@@ -1,0 +1,63 @@
+#include "naowalk/swing_lift_adaptation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace naowalk {
+namespace {
+
+void require(bool ok, const char* name, const char* limit) {
+  if (!ok) throw std::invalid_argument(std::string("SwingLiftAdaptation::Parameters::") + name + " must be " + limit);
+}
+bool in(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+}  // namespace
+
+SwingLiftAdaptation::SwingLiftAdaptation() : SwingLiftAdaptation(Parameters{}) {}
+
+SwingLiftAdaptation::SwingLiftAdaptation(const Parameters& p) : p_(p) {
+  require(in(p.target_apex, 0.0, 0.1), "target_apex", "in [0, 0.1] m");
+  require(in(p.gain, 0.0, 2.0), "gain", "in [0, 2]");
+  require(in(p.max_extra, 0.0, 0.05), "max_extra", "in [0, 0.05] m");
+  reset();
+}
+
+void SwingLiftAdaptation::reset() noexcept {
+  extra_.fill(0.0);
+  step_begin_ = std::numeric_limits<double>::quiet_NaN();
+  apex_ = 0.0;
+  measured_ = false;
+  previous_measured_ = false;
+  disturbed_ = false;
+  last_apex_ = std::numeric_limits<double>::quiet_NaN();
+}
+
+void SwingLiftAdaptation::update(const Input& in) noexcept {
+  if (!std::isfinite(in.step_begin)) return;  // no step to attribute the sample to
+  if (in.step_begin != step_begin_) {  // a new step (step_begin_ is NaN after reset: unequal)
+    if (measured_) {
+      last_apex_ = apex_;
+      // Only a step that followed another single-support step: the first step of a walk starts from the
+      // standing pose and lifts less on every robot (5 mm of the 13 on the healthy simulated Nao).
+      if (p_.enabled && !disturbed_ && previous_measured_) {
+        double& e = extra_[index(swing_side_)];
+        e = std::clamp(e + p_.gain * (p_.target_apex - apex_), 0.0, p_.max_extra);
+      }
+    }
+    step_begin_ = in.step_begin;
+    swing_side_ = in.swing_side;
+    previous_measured_ = measured_;
+    measured_ = false;
+    disturbed_ = false;
+  }
+  disturbed_ = disturbed_ || in.disturbed;
+  if (in.single_support && std::isfinite(in.measured_height)) {
+    apex_ = measured_ ? std::max(apex_, in.measured_height) : in.measured_height;
+    measured_ = true;
+  }
+}
+
+}  // namespace naowalk
