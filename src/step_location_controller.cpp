@@ -65,12 +65,13 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
                      std::isfinite(in.cycle_time) && in.cycle_time > 0.0;
   // The slowly varying sagittal offset of the measured CoM (header: bias removal), along the support foot: the
   // lag it comes from points along the walk, which the robot turns with.
-  if (in.active && valid && p_.bias_time > 0.0 && !push_) {  // a detected push is no bias
+  const bool measuring = (in.measuring || in.active) && valid;
+  if (measuring && p_.bias_time > 0.0 && !push_) {  // a detected push is no bias
     const double a = std::min(1.0, in.cycle_time / p_.bias_time);
     bias_ += a * (in.measured_com.x() - in.commanded_com.x() - bias_);
   }
-  if (in.active && valid) out.bias = bias_;
-  if (!in.active || !valid || !(in.time_to_switch > -p_.after_switch) || in.time_to_switch > p_.window) {
+  if (measuring) out.bias = bias_;
+  if (!measuring || !(in.time_to_switch > -p_.after_switch) || in.time_to_switch > p_.window) {
     out.frozen = true;
     out.correction = correction_;
     out.push_detected = push_;
@@ -83,6 +84,11 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   const double f = std::isfinite(in.fast_turn) ? std::clamp(in.fast_turn, 0.0, 1.0) : 0.0;
   push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error + f * (p_.fast_turn_push_error - p_.push_error);
   out.push_detected = push_;
+  if (!in.active) {  // measuring only: the target stays where it is
+    out.frozen = true;
+    out.correction = correction_;
+    return out;
+  }
 
   Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);
   // Lateral: outward is +y for a left swing foot, −y for a right one.

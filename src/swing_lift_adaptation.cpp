@@ -20,6 +20,8 @@ SwingLiftAdaptation::SwingLiftAdaptation() : SwingLiftAdaptation(Parameters{}) {
 
 SwingLiftAdaptation::SwingLiftAdaptation(const Parameters& p) : p_(p) {
   require(in(p.target_apex, 0.0, 0.1), "target_apex", "in [0, 0.1] m");
+  require(in(p.engage_apex, 0.0, p.target_apex), "engage_apex", "in [0, target_apex] m");
+  require(p.engage_steps >= 1 && p.engage_steps <= 100, "engage_steps", "in [1, 100]");
   require(in(p.gain, 0.0, 2.0), "gain", "in [0, 2]");
   require(in(p.max_extra, 0.0, 0.05), "max_extra", "in [0, 0.05] m");
   reset();
@@ -27,6 +29,8 @@ SwingLiftAdaptation::SwingLiftAdaptation(const Parameters& p) : p_(p) {
 
 void SwingLiftAdaptation::reset() noexcept {
   extra_.fill(0.0);
+  low_steps_.fill(0);
+  engaged_.fill(false);
   step_begin_ = std::numeric_limits<double>::quiet_NaN();
   apex_ = 0.0;
   measured_ = false;
@@ -40,11 +44,11 @@ void SwingLiftAdaptation::update(const Input& in) noexcept {
   if (in.step_begin != step_begin_) {  // a new step (step_begin_ is NaN after reset: unequal)
     if (measured_) {
       last_apex_ = apex_;
-      // Only a step that followed another single-support step: the first step of a walk starts from the
-      // standing pose and lifts less on every robot (5 mm of the 13 on the healthy simulated Nao).
       if (p_.enabled && !disturbed_ && previous_measured_) {
-        double& e = extra_[index(swing_side_)];
-        e = std::clamp(e + p_.gain * (p_.target_apex - apex_), 0.0, p_.max_extra);
+        const std::size_t leg = index(swing_side_);
+        low_steps_[leg] = apex_ < p_.engage_apex ? low_steps_[leg] + 1 : 0;
+        engaged_[leg] = engaged_[leg] || low_steps_[leg] >= p_.engage_steps;
+        if (engaged_[leg]) extra_[leg] = std::clamp(extra_[leg] + p_.gain * (p_.target_apex - apex_), 0.0, p_.max_extra);
       }
     }
     step_begin_ = in.step_begin;

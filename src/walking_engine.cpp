@@ -376,7 +376,8 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
     in.swing_side = current.swingSide();
     in.fast_turn = planner_.fastTurn(current);
   }
-  in.active = single && usesStepLocation(balance_) && !telemetry_.estimate.anyFault();
+  in.measuring = single && !telemetry_.estimate.anyFault();
+  in.active = in.measuring && usesStepLocation(balance_);
   telemetry_.location = location_.update(in);
   if (single && telemetry_.location.changed) {
     const Pose2 before = support.relative(current.swing_target);
@@ -479,7 +480,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   // 3c. The lift of the next steps from the lift the swing leg really made (swing_lift_adaptation.hpp).
   const bool single = now.support != Support::Double;
   lift_.update({now.t_begin, single && t >= now.swingBegin(), single ? now.swingSide() : Side::Left,
-                telemetry_.swing_height_measured, usesStepLocation(balance_) && telemetry_.location.push_detected});
+                telemetry_.swing_height_measured, telemetry_.location.push_detected});
   telemetry_.lift_extra = single ? lift_.extra(now.swingSide()) : 0.0;
 
   // 4. ZMP reference p_{k+1} .. p_{k+N} (paper-notes.md §1: the column starts one sample ahead).

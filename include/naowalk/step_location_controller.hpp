@@ -134,7 +134,8 @@ class StepLocationController {
     Side swing_side = Side::Left;
     double step_begin = 0.0;      ///< t_begin of the current step: a new value starts from Δu = 0
     double cycle_time = 0.01;     ///< s
-    bool active = false;          ///< single support, configuration `full`, measurement valid
+    bool measuring = false;       ///< single support, measurement valid: e, the bias and the push detection run
+    bool active = false;          ///< measuring and configuration `full`: the swing target is moved
     double fast_turn = 0.0;       ///< the stride's fast-turn share f ∈ [0, 1] (FootstepPlanner::fastTurn)
   };
 
@@ -152,8 +153,10 @@ class StepLocationController {
   StepLocationController();
   explicit StepLocationController(const Parameters& p);
 
-  /// One cycle. Non-finite inputs hold the previous correction (frozen), never propagate. While active the
-  /// bias filter follows the sagittal measured − commanded CoM offset, also outside the window.
+  /// One cycle. Non-finite inputs hold the previous correction (frozen), never propagate. While measuring the
+  /// bias filter follows the sagittal measured − commanded CoM offset, also outside the window, and e and
+  /// push_detected are computed in the window in every configuration (the engine's swing lift adaptation skips
+  /// pushed steps); only while active does the correction move.
   Output update(const Input& in) noexcept;
   /// Forget the correction and the bias (a new walk).
   void reset() noexcept;

@@ -9,31 +9,39 @@
 //
 // What: the joint encoders measure the link side of the gears, so the forward kinematics of the measured legs
 // shows the lift the robot really makes: h_m = z of the swing sole in the support sole's frame (both from the
-// FK of the measured joints). Per step the adaptation takes the apex A = max h_m over the step's single support
-// and, at the next step's start, moves the extra lift e of the leg that swung by the shortfall against the
-// target lift:
+// FK of the measured joints). Per step the adaptation takes the apex A = max h_m over the step's single support.
+// A leg whose apex fell below engage_apex in engage_steps counted steps in a row is engaged; from then on, at
+// the start of each next step, the extra lift e of the leg that swung moves by its shortfall against the target:
 //
 //   e_leg ← clamp(e_leg + gain · (target_apex − A), 0, max_extra)
 //
 // One e per leg: each leg has its own gears, and the two steps of a stride differ (turning, the toe-out step
 // lifted 9.7 mm and the closing step 3.6 mm on the worn robot; one shared e swung with them and the robot fell).
 // The new e applies from the next step, whose swing foot is still on the floor then (no jump in the command).
-// Not adapted: the first step of a walk (it starts from the standing pose and lifts less on every robot: 5 mm
-// of the 13 on the healthy simulated Nao), a step during which a push was being recovered, a step whose apex
-// could not be measured (no single support, a non-finite height). With the healthy robot's apex above the
-// target (≥ 8.9 mm at the field-walk targets), e stays 0 and the walk is exactly the one without it.
+// Not counted: the first step of a walk (it starts from the standing pose and lifts less on every robot: 5 mm
+// of the 13 on the healthy simulated Nao), a step in which a push was detected (the step location controller's
+// capture-point test, which runs in every configuration), a step whose apex could not be measured (no single
+// support, a non-finite height).
+// Why the engagement: walking on the spot the healthy robot's apex is 8.3–8.6 mm, at the field-walk targets
+// ≥ 8.9 mm, the worn robot's 5–6.5 mm. Adapting every robot toward 8 mm touched the healthy one's walk on the spot
+// (push-walk-on-spot, avc: pace back after 1.99 instead of 1.74 s); with the engagement the defaults' results are
+// unchanged. One low step engages: the worn robot walking backward at 0.16 m/s, engaged after 2 or 3 low steps,
+// fell after 6.5–8 s (seeds 1–3), after 1 it holds (−0.154 m/s). A target below 8 mm is too little for it (7 mm:
+// fell after 7.1 s). The median of a leg's last three apexes instead of the engagement lagged: the worn robot's lift
+// oscillated (0–10 mm, period ~3 s) and it fell walking backward after 7.2 s.
 //
 // Parameters (SwingLiftAdaptation::Parameters; the constructor throws std::invalid_argument naming the field):
 // | name         | unit | default | meaning                                                           |
 // |--------------|------|---------|-------------------------------------------------------------------|
-// | target_apex  | m    | 0.008   | measured apex below which the lift is raised, [0, 0.1]            |
+// | target_apex  | m    | 0.008   | measured apex the adaptation keeps, once engaged, [0, 0.1]        |
+// | engage_apex  | m    | 0.0075  | apex below which a step counts as low, [0, target_apex]           |
+// | engage_steps | –    | 1       | consecutive low steps of a leg that engage its adaptation, [1, 100] |
 // | gain         | –    | 1.0     | extra lift per metre of shortfall, per step, [0, 2]               |
 // | max_extra    | m    | 0.01    | largest extra lift, [0, 0.05]                                     |
 // | enabled      | –    | true    | false: the extra lift stays 0                                     |
-// target_apex 8 mm: 60 % of the default 13 mm lift, below the healthy robot's lowest apex (8.9 mm) and above the
-// worn robot's (6.4 mm). An absolute target, not a share of step_height: a robot already given a higher lift
-// (tools/robot/worn-joints.ini, 20 mm) reaches 8 mm and is left alone (with 60 % of 20 mm the adaptation
-// raised it further and a worn robot's turn fell in one of six runs).
+// Absolute apexes, not shares of step_height: a robot already given a higher lift (tools/robot/worn-joints.ini,
+// 20 mm) reaches 8 mm and is left alone (aiming at 60 % of 20 mm the adaptation raised it further, and a worn
+// robot's turn fell in one of six runs).
 #pragma once
 
 #include "naowalk/types.hpp"
@@ -46,6 +54,8 @@ class SwingLiftAdaptation {
  public:
   struct Parameters {
     double target_apex = 0.008;
+    double engage_apex = 0.0075;
+    int engage_steps = 1;
     double gain = 1.0;
     double max_extra = 0.01;
     bool enabled = true;
@@ -69,7 +79,7 @@ class SwingLiftAdaptation {
 
   /// The extra lift of this leg's swing [m] (changes only when a new step begins).
   double extra(Side leg) const noexcept { return extra_[index(leg)]; }
-  /// Apex measured over the last completed step [m] (NaN before the first one).
+  /// Apex measured over the last completed step [m] (NaN before the first one; also a step that did not count).
   double lastApex() const noexcept { return last_apex_; }
   const Parameters& parameters() const noexcept { return p_; }
 
@@ -81,6 +91,8 @@ class SwingLiftAdaptation {
   double apex_ = 0.0;      // of the step in progress
   bool measured_ = false;  // apex_ holds at least one single-support sample
   bool previous_measured_ = false;  // the step before this one had single support
+  std::array<int, 2> low_steps_{};      // per leg, consecutive counted steps with the apex below engage_apex
+  std::array<bool, 2> engaged_{};       // per leg, the adaptation acts (engage_steps low steps were seen)
   bool disturbed_ = false;
   double last_apex_ = 0.0;
 };

@@ -49,7 +49,9 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("swing.step_height", p.swing.step_height, "m", "apex height of the swing foot");
   v("swing.travel_share", p.swing.travel_share, "-", "share of the swing in which the foot's horizontal motion completes");
   v("swing.rise_share", p.swing.rise_share, "-", "share of the swing in which the foot rises to its apex");
-  v("lift.target_apex", p.lift.target_apex, "m", "measured swing apex below which the lift is raised");
+  v("lift.target_apex", p.lift.target_apex, "m", "measured swing apex the adaptation keeps once engaged");
+  v("lift.engage_apex", p.lift.engage_apex, "m", "measured swing apex below which a step counts as low");
+  v("lift.engage_steps", p.lift.engage_steps, "-", "consecutive low steps of a leg that engage its lift adaptation");
   v("lift.gain", p.lift.gain, "-", "extra lift per metre of measured shortfall, per step");
   v("lift.max_extra", p.lift.max_extra, "m", "largest extra lift");
   v("lift.enabled", p.lift.enabled, "-", "the measured lift raises the commanded one on/off");

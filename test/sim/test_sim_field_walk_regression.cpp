@@ -7,9 +7,10 @@
 // sideways, 1.57–1.75 rad/s; src/sim/model/README.md §8).
 //
 // A worn robot (issue 13, item 6): with 5° of play at every leg joint (src/sim/variants/play-worn.ini, B-Human's
-// "worn joints" threshold) the defaults fall walking backward at 0.16 m/s and turning at 1.6 rad/s (80 % of the
-// field-walk targets; after 4.4 and 3.9 s), and the worn robot's parameter file tools/robot/worn-joints.ini (a
-// 20 mm swing lift: the hanging swing leg lifted its sole 4 mm of 13; no turning stance) walks both.
+// "worn joints" threshold) the defaults walk backward at 0.16 m/s (80 % of the field-walk target) because the swing
+// lift adapts to the lift the leg really makes (swing_lift_adaptation.hpp; without it the hanging swing leg lifted
+// its sole 4 mm of 13 and the robot fell after 4.4 s), but fall turning at 1.6 rad/s (the turning stance, 3.2 s);
+// the worn robot's parameter file tools/robot/worn-joints.ini (a 20 mm swing lift, no turning stance) walks both.
 #include "check.hpp"
 
 #if NAOWALK_SIM_HAS_SERVER
@@ -36,6 +37,7 @@ constexpr double kTolerance = 0.15;  // of the request
 struct Robot {
   std::string sim_parameters;  ///< empty: the documented defaults
   std::string engine_config;   ///< empty: the engine's defaults
+  std::string engine_text;     ///< one "[engine]" line applied on top of engine_config (empty: none)
 };
 
 /// Walk (vx, vy, vθ) for 15 s from standing with `both`; print the outcome and the speed reached from 3 s.
@@ -53,11 +55,16 @@ RunResult walk(const char* what, double vx, double vy, double vtheta, const Robo
   s.events.push_back(e);
   RunOptions o;
   o.sim = loadSimParameters(robot.sim_parameters.empty() ? defaultParametersPath() : robot.sim_parameters);
-  if (!robot.engine_config.empty()) o.engine = module::loadConfigFile(robot.engine_config).engine;
+  if (!robot.engine_config.empty() || !robot.engine_text.empty()) {
+    module::ModuleConfig c = robot.engine_config.empty() ? module::ModuleConfig{} : module::loadConfigFile(robot.engine_config);
+    module::applyConfigText("[engine]\n" + robot.engine_text + "\n", c, "test");
+    o.engine = c.engine;
+  }
   const RunResult r = runScenario(s, o);
   const WalkVelocity v = strideVelocity(r.trace, kSteadyFrom, kSeconds);
   const std::string on = (robot.sim_parameters.empty() ? "" : ", " + robot.sim_parameters) +
-                         (robot.engine_config.empty() ? "" : ", " + robot.engine_config);
+                         (robot.engine_config.empty() ? "" : ", " + robot.engine_config) +
+                         (robot.engine_text.empty() ? "" : ", " + robot.engine_text);
   std::printf("%s (%s%s): requested (%.3f, %.3f, %.3f), fell %s, state %s; achieved from %.0f s (%.3f, %.3f, %.3f); "
               "torso at the end (%.3f, %.3f, %.3f)\n",
               what, balanceModeName(s.balance), on.c_str(), vx, vy, vtheta,
@@ -82,8 +89,8 @@ void fieldWalk(const char* what, double vx, double vy, double vtheta, int axis, 
   if (max_drift >= 0.0) CHECK_LE(std::hypot(v.vx, v.vy), max_drift);
 }
 
-const Robot kWorn{"../src/sim/variants/play-worn.ini", ""};
-const Robot kWornWithItsFile{"../src/sim/variants/play-worn.ini", "../tools/robot/worn-joints.ini"};
+const Robot kWorn{"../src/sim/variants/play-worn.ini", "", ""};
+const Robot kWornWithItsFile{"../src/sim/variants/play-worn.ini", "../tools/robot/worn-joints.ini", ""};
 
 }  // namespace
 
@@ -95,7 +102,10 @@ TEST_CASE(turn_1_6_rad_s) { fieldWalk("turn left", 0.0, 0.0, 1.6, 2); }
 TEST_CASE(turn_right_2_0_rad_s_on_the_spot) { fieldWalk("turn right", 0.0, 0.0, -2.0, 2, 0.03); }
 
 TEST_CASE(worn_robot_backward_0_16_m_s) {
-  CHECK(walk("worn, backward", -0.16, 0.0, 0.0, kWorn).fell);  // the defaults drag the feet and tip over the heels
+  fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWorn);  // measured −0.154 m/s over 30 s (lift adapted)
+  // With the adaptation off the feet drag and the robot tips over its heels.
+  const Robot worn_fixed_lift{kWorn.sim_parameters, "", "lift.enabled = false"};
+  CHECK(walk("worn, backward", -0.16, 0.0, 0.0, worn_fixed_lift).fell);
   fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWornWithItsFile);  // measured −0.153 m/s over 30 s
 }
 

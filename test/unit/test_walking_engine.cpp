@@ -246,3 +246,30 @@ TEST_CASE(balance_mode_names_round_trip) {
 }
 
 NAOWALK_TEST_MAIN()
+
+TEST_CASE(a_swing_leg_measured_low_gets_a_higher_commanded_lift) {
+  // Echoed joints: the measured lift is the commanded 13 mm, above the 8 mm target: the lift stays as planned.
+  // Joints measured at the standing pose: the swing sole never rises, so each leg's lift grows by the shortfall
+  // per step up to max_extra (swing_lift_adaptation.hpp).
+  for (const bool echo : {true, false}) {
+    WalkingEngine engine;
+    SensorFrame s;
+    s.position = engine.standingPose();
+    double apex = 0.0, extra = 0.0;
+    for (int k = 0; k < 600; ++k) {
+      const MotorCommand cmd = engine.step(s, WalkRequest::walkOnSpot());
+      if (echo) s.position = cmd.position;
+      const Telemetry& t = engine.telemetry();
+      if (t.time < 4.0) continue;
+      apex = std::max({apex, t.left_foot.z(), t.right_foot.z()});
+      extra = std::max(extra, t.lift_extra);
+    }
+    if (echo) {
+      CHECK_EQ(extra, 0.0);
+      CHECK_NEAR(apex, 0.013, 1e-9);
+    } else {
+      CHECK_EQ(extra, 0.01);
+      CHECK_NEAR(apex, 0.023, 1e-9);
+    }
+  }
+}
