@@ -16,7 +16,7 @@
 //   e_leg ← clamp(e_leg + gain · (target_apex − A), 0, max_extra)
 //
 // One e per leg: each leg has its own gears, and the two steps of a stride differ (turning, the toe-out step
-// lifted 9.7 mm and the closing step 3.6 mm on the worn robot; one shared e swung with them and the robot fell).
+// lifted 9.7 mm and the closing step 3.6 mm on the worn robot).
 // The new e applies from the next step, whose swing foot is still on the floor then (no jump in the command).
 // Not counted: the first step of a walk (it starts from the standing pose and lifts less on every robot: 5 mm
 // of the 13 on the healthy simulated Nao), a step in which a push was detected (the step location controller's
@@ -24,8 +24,9 @@
 // support, a non-finite height).
 // Why the engagement: walking on the spot the healthy robot's apex is 8.3–8.6 mm, at the field-walk targets
 // ≥ 8.9 mm, the worn robot's 5–6.5 mm. Adapting every robot toward 8 mm touched the healthy one's walk on the spot
-// (push-walk-on-spot, avc: pace back after 1.99 instead of 1.74 s); with the engagement the defaults' results are
-// unchanged. One low step engages: the worn robot walking backward at 0.16 m/s, engaged after 2 or 3 low steps,
+// (push-walk-on-spot, avc: pace back after 1.99 instead of 1.74 s); with the engagement the speed sweep, the push
+// envelope and the field-walk targets are unchanged (it engages in some turns at 1.5–1.6 rad/s, and on simulated
+// robots whose contact or joints make the sole rise less: tools/experiments/experiments.md). One low step engages: the worn robot walking backward at 0.16 m/s, engaged after 2 or 3 low steps,
 // fell after 6.5–8 s (seeds 1–3), after 1 it holds (−0.154 m/s). A target below 8 mm is too little for it (7 mm:
 // fell after 7.1 s). The median of a leg's last three apexes instead of the engagement lagged: the worn robot's lift
 // oscillated (0–10 mm, period ~3 s) and it fell walking backward after 7.2 s.
