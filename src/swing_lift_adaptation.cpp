@@ -44,11 +44,13 @@ void SwingLiftAdaptation::update(const Input& in) noexcept {
   if (in.step_begin != step_begin_) {  // a new step (step_begin_ is NaN after reset: unequal)
     if (measured_) {
       last_apex_ = apex_;
+      // Counted: not the first step of a walk (previous_measured_), no push detected during it (header).
       if (p_.enabled && !disturbed_ && previous_measured_) {
         const std::size_t leg = index(swing_side_);
         low_steps_[leg] = apex_ < p_.engage_apex ? low_steps_[leg] + 1 : 0;
         engaged_[leg] = engaged_[leg] || low_steps_[leg] >= p_.engage_steps;
-        if (engaged_[leg]) extra_[leg] = std::clamp(extra_[leg] + p_.gain * (p_.target_apex - apex_), 0.0, p_.max_extra);
+        double& e = extra_[leg];
+        if (engaged_[leg]) e = std::clamp(e + p_.gain * (p_.target_apex - apex_), 0.0, p_.max_extra);
       }
     }
     step_begin_ = in.step_begin;

@@ -292,7 +292,8 @@ Side WalkingEngine::estimate(const SensorFrame& sensors, const Step& current, do
   const Side swing_side = other(side);
   const Eigen::Isometry3d swing_sole_torso =
       kinematics_.forward(swing_side, LegKinematics::legAngles(sensors.position, swing_side));
-  telemetry_.swing_height_measured = (in.support_sole_torso.inverse(Eigen::Isometry) * swing_sole_torso).translation().z();
+  telemetry_.swing_height_measured =
+      (in.support_sole_torso.inverse(Eigen::Isometry) * swing_sole_torso).translation().z();
   in.commanded_torso_roll = 0.0;  // the torso is commanded upright (yaw and a constant pitch only)
   in.commanded_com = Eigen::Vector2d(state_x_.x(), state_y_.x());
   in.support_pose = side == Side::Left ? current.left : current.right;
