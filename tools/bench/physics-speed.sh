@@ -95,7 +95,8 @@ echo "| workload | base $base_commit | old settings | new | (a) base/new | (b) o
 echo "|---|---|---|---|---|---|"
 printf '| walk-on-spot 20 s, both | %s | %s | %s | %s | %s |\n' "${wmed[base]}" "${wmed[old]}" "${wmed[new]}" \
   "$(ratio "${wmed[base]}" "${wmed[new]}")" "$(ratio "${wmed[old]}" "${wmed[new]}")"
-printf '| push-sweep (%s runs) | %s | %s | %s | %s | %s |\n' "$(grep -o '^[0-9]* runs' "$scratch/sweep-new/stdout" | cut -d' ' -f1)" \
+# The sweep's own count ("push-sweep: 52 runs in 17 s wall"; older builds printed the number first).
+printf '| push-sweep (%s runs) | %s | %s | %s | %s | %s |\n' "$(grep -oE '(^|: )[0-9]+ runs' "$scratch/sweep-new/stdout" | grep -oE '[0-9]+')" \
   "${sweep[base]}" "${sweep[old]}" "${sweep[new]}" "$(ratio "${sweep[base]}" "${sweep[new]}")" \
   "$(ratio "${sweep[old]}" "${sweep[new]}")"
 echo "(walk runs: base ${walk[base]}| old ${walk[old]}| new ${walk[new]})"
