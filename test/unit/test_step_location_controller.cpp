@@ -1,6 +1,7 @@
 // StepLocationController: the correction is gain × (capture-point error at the switch − deadzone), lateral
 // outward only, bounded and rate-limited, acting only inside the window before the switch; a new step starts
-// from zero; non-finite input or an inactive cycle holds the correction; bad parameters are refused by name.
+// from zero; non-finite input or an inactive cycle holds the correction (a measuring-only cycle still computes the
+// error and the push test); bad parameters are refused by name.
 // FootstepPlanner::relocateCurrentStep moves the current target within the step box and re-plans what follows.
 #include "naowalk/footstep_planner.hpp"
 #include "naowalk/step_location_controller.hpp"
@@ -193,6 +194,34 @@ TEST_CASE(a_push_is_an_error_beyond_push_error_latched_for_the_step) {
   StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
   next.step_begin = 1.25;
   CHECK(!c.update(next).push_detected);  // until the next step
+}
+
+TEST_CASE(measuring_only_computes_the_error_and_the_push_but_never_moves_the_target) {
+  // Every configuration but `full` measures (Input::measuring): e, the bias and push_detected as `full` would
+  // see them (the engine's swing lift adaptation skips pushed steps), with the correction held at zero.
+  StepLocationController::Parameters p;
+  p.max_rate = 10.0;
+  StepLocationController measuring(p), full(p);
+  const double grow = std::exp(measuring.omega() * 0.1);
+  StepLocationController::Input in = pushed(measuring, 0.13 / grow, 0.05 / grow, 0.1);
+  const StepLocationController::Output f = full.update(in);
+  in.active = false;
+  in.measuring = true;
+  const StepLocationController::Output m = measuring.update(in);
+  CHECK_NEAR(m.error.x(), f.error.x(), 1e-15);
+  CHECK_NEAR(m.error.y(), f.error.y(), 1e-15);
+  CHECK(m.push_detected);
+  CHECK(f.push_detected);
+  CHECK_GT(f.correction.norm(), 0.0);
+  CHECK_EQ(m.correction.x(), 0.0);
+  CHECK_EQ(m.correction.y(), 0.0);
+  CHECK(m.frozen);
+  // Neither measuring nor active: nothing is computed.
+  StepLocationController idle(p);
+  in.measuring = false;
+  const StepLocationController::Output i = idle.update(in);
+  CHECK_EQ(i.error.x(), 0.0);
+  CHECK(!i.push_detected);
 }
 
 TEST_CASE(a_fast_turn_raises_the_push_threshold) {
