@@ -54,12 +54,12 @@ namespace naowalk {
 class SwingLiftAdaptation {
  public:
   struct Parameters {
-    double target_apex = 0.008;
-    double engage_apex = 0.0075;
-    int engage_steps = 1;
-    double gain = 1.0;
-    double max_extra = 0.01;
-    bool enabled = true;
+    double target_apex = 0.008;   ///< m, measured apex an engaged leg is brought to
+    double engage_apex = 0.0075;  ///< m, a counted step below this is low
+    int engage_steps = 1;         ///< low steps in a row that engage a leg
+    double gain = 1.0;            ///< extra lift per metre of shortfall, per step
+    double max_extra = 0.01;      ///< m, largest extra lift
+    bool enabled = true;          ///< false: the extra lift stays 0 (the apex is still measured)
   };
 
   struct Input {
@@ -80,7 +80,7 @@ class SwingLiftAdaptation {
 
   /// The extra lift of this leg's swing [m] (changes only when a new step begins).
   double extra(Side leg) const noexcept { return extra_[index(leg)]; }
-  /// Apex measured over the last completed step [m] (NaN before the first one; also a step that did not count).
+  /// Apex measured over the last completed step with single support [m], counted or not (NaN before the first).
   double lastApex() const noexcept { return last_apex_; }
   const Parameters& parameters() const noexcept { return p_; }
 
