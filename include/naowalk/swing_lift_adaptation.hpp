@@ -26,8 +26,9 @@
 // ≥ 8.9 mm, the worn robot's 5–6.5 mm. Adapting every robot toward 8 mm touched the healthy one's walk on the spot
 // (push-walk-on-spot, avc: pace back after 1.99 instead of 1.74 s); with the engagement the speed sweep, the push
 // envelope and the field-walk targets are unchanged (it engages in some turns at 1.5–1.6 rad/s, and on simulated
-// robots whose contact or joints make the sole rise less: tools/experiments/experiments.md). One low step engages: the worn robot walking backward at 0.16 m/s, engaged after 2 or 3 low steps,
-// fell after 6.5–8 s (seeds 1–3), after 1 it holds (−0.154 m/s). A target below 8 mm is too little for it (7 mm:
+// robots whose contact or joints make the sole rise less: tools/experiments/experiments.md). One low step engages:
+// the worn robot walking backward at 0.16 m/s, engaged after 2 or 3 low steps, fell after 6.5–8 s (seeds 1–3),
+// after 1 it holds (−0.154 m/s). A target below 8 mm is too little for it (7 mm:
 // fell after 7.1 s). The median of a leg's last three apexes instead of the engagement lagged: the worn robot's lift
 // oscillated (0–10 mm, period ~3 s) and it fell walking backward after 7.2 s.
 //

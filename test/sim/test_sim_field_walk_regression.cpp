@@ -56,7 +56,8 @@ RunResult walk(const char* what, double vx, double vy, double vtheta, const Robo
   RunOptions o;
   o.sim = loadSimParameters(robot.sim_parameters.empty() ? defaultParametersPath() : robot.sim_parameters);
   if (!robot.engine_config.empty() || !robot.engine_text.empty()) {
-    module::ModuleConfig c = robot.engine_config.empty() ? module::ModuleConfig{} : module::loadConfigFile(robot.engine_config);
+    module::ModuleConfig c =
+        robot.engine_config.empty() ? module::ModuleConfig{} : module::loadConfigFile(robot.engine_config);
     module::applyConfigText("[engine]\n" + robot.engine_text + "\n", c, "test");
     o.engine = c.engine;
   }
