@@ -106,6 +106,7 @@ FootstepPlanner::FootstepPlanner(const Parameters& p) : p_(p) {
   require(in(p.max_acceleration_y, 0.0, 100.0), "max_acceleration_y", "in [0, 100] m/s^2");
   require(in(p.max_acceleration_theta, 0.0, 1000.0), "max_acceleration_theta", "in [0, 1000] rad/s^2");
   require(in(p.combination_exponent, 1.0, 16.0), "combination_exponent", "in [1, 16]");
+  require(in(p.worn_turn_speed, 0.0, 100.0) && p.worn_turn_speed > 0.0, "worn_turn_speed", "in (0, 100] rad/s");
   require(in(p.foot_separation, p.min_separation, p.max_separation), "foot_separation",
           "in [min_separation, max_separation]");
   require(p.foot_separation >= 2.0 * p.foot_half_width + p.foot_clearance, "foot_separation",
@@ -130,6 +131,7 @@ void FootstepPlanner::reset(double t, const Pose2& left, const Pose2& right) noe
   // ramp after a device reconnect — left the planner stepping on its own while the engine, reset to a stand
   // request, never sent it a new one.)
   request_ = WalkRequest::stand();
+  asked_ = request_;
   replan_pending_ = false;
 }
 
@@ -147,8 +149,9 @@ FootstepPlanner::RequestReport FootstepPlanner::setRequest(const WalkRequest& r)
       }
       const double T = p_.step_duration;
       const SpeedBox box = speedBox(p_);
+      const double turn = worn_ ? std::min(box.turn, p_.worn_turn_speed) : box.turn;  // "Worn joints"
       a = WalkRequest::velocity(std::clamp(r.vx, -box.backward, box.forward),
-                                std::clamp(r.vy, -box.sideways, box.sideways), std::clamp(r.vtheta, -box.turn, box.turn));
+                                std::clamp(r.vy, -box.sideways, box.sideways), std::clamp(r.vtheta, -turn, turn));
       // Combined requests: inside the p-norm ball through the box's maxima on the axes (header comment).
       const double nx = a.vx / (a.vx >= 0.0 ? box.forward : box.backward), ny = a.vy / box.sideways,
                    nt = a.vtheta / box.turn;
@@ -173,11 +176,19 @@ FootstepPlanner::RequestReport FootstepPlanner::setRequest(const WalkRequest& r)
       return rep;
   }
   rep.applied = a;
+  asked_ = r;
   if (!sameRequest(a, request_)) {
     request_ = a;
     replan_pending_ = true;
   }
   return rep;
+}
+
+void FootstepPlanner::setWornJoints(bool worn) noexcept {
+  if (worn == worn_) return;
+  worn_ = worn;
+  setRequest(asked_);
+  replan_pending_ = true;
 }
 
 void FootstepPlanner::update(double t_now, double plan_until) noexcept {
@@ -312,7 +323,7 @@ double FootstepPlanner::turningSeparation(const WalkRequest& r) const noexcept {
     const double x = r.vx * T - std::sin(th) * (0.5 * s + open);
     return 0.5 * s + std::cos(th) * (0.5 * s + open) >= requiredSeparation(x, th);
   };
-  if (!p_.turning_stance || !(th > 0.0) || legal(p_.foot_separation)) return p_.foot_separation;
+  if (!p_.turning_stance || worn_ || !(th > 0.0) || legal(p_.foot_separation)) return p_.foot_separation;
   if (!legal(p_.max_separation)) return p_.max_separation;  // limitStep widens and reduces the turn from there
   double lo = p_.foot_separation, hi = p_.max_separation;  // illegal at lo, legal at hi
   for (int i = 0; i < 40; ++i) {

@@ -825,6 +825,40 @@ TEST_CASE(turning_on_the_spot_keeps_its_centre) {
   CHECK_NEAR(std::fabs(s.supportFoot().relative(s.swing_target).y), 0.10, 1e-12);
 }
 
+TEST_CASE(worn_joints_turn_from_foot_separation_and_at_most_worn_turn_speed) {
+  // The worn response (header, "Worn joints"): the request in force is clipped again to worn_turn_speed (1.4),
+  // the steps not started are re-planned from foot_separation; healthy again, the request asked for returns.
+  FootstepPlanner fp;
+  fp.reset(0.0, nominalLeft(), nominalRight());
+  fp.setRequest(WalkRequest::velocity(0.02, 0.0, 1.8));
+  double t = run(fp, 0.0, 3.0);
+  CHECK_NEAR(fp.request().vtheta, 1.8, 1e-12);
+  const auto closingSeparation = [&](double until) {
+    double sep = 0.0;
+    for (; t < until; t += kDt) {
+      fp.update(t, t + kHorizon);
+      const Step& s = fp.current(t);
+      if (s.support != Support::Double && s.swingSide() == Side::Right)  // the closing step of a left turn
+        sep = std::fabs(s.supportFoot().relative(s.swing_target).y);
+    }
+    return sep;
+  };
+  CHECK_GT(closingSeparation(4.0), 0.13);  // the turning stance
+  fp.setWornJoints(true);
+  CHECK(fp.wornJoints());
+  CHECK_NEAR(fp.request().vtheta, 1.4, 1e-12);
+  CHECK_NEAR(fp.request().vx, 0.02, 1e-12);
+  CHECK_NEAR(closingSeparation(7.0), 0.10, 1e-12);
+  // Every step turns at most 2·1.4·T (the acceleration limit ramps down to it).
+  for (std::size_t i = 0; i < fp.plan().size(); ++i)
+    if (fp.plan()[i].t_begin > t) CHECK_LE(std::fabs(fp.plan()[i].speed.theta), 1.4 + 1e-12);
+  FootstepPlanner::RequestReport r = fp.setRequest(WalkRequest::velocity(0.0, 0.0, -2.0));
+  CHECK(r.clipped);
+  CHECK_NEAR(r.applied.vtheta, -1.4, 1e-12);
+  fp.setWornJoints(false);
+  CHECK_NEAR(fp.request().vtheta, -2.0, 1e-12);
+}
+
 TEST_CASE(stretch_shifts_current_end_and_all_later_steps) {
   FootstepPlanner fp;
   fp.setRequest(WalkRequest::velocity(0.1, 0.0, 0.0));
