@@ -24,6 +24,7 @@ SwingLiftAdaptation::SwingLiftAdaptation(const Parameters& p) : p_(p) {
   require(p.engage_steps >= 1 && p.engage_steps <= 100, "engage_steps", "in [1, 100]");
   require(in(p.gain, 0.0, 2.0), "gain", "in [0, 2]");
   require(in(p.max_extra, 0.0, 0.05), "max_extra", "in [0, 0.05] m");
+  require(in(p.worn_extra, 0.0, 0.05), "worn_extra", "in [0, 0.05] m");
   reset();
 }
 
@@ -37,6 +38,7 @@ void SwingLiftAdaptation::reset() noexcept {
   previous_measured_ = false;
   disturbed_ = false;
   last_apex_ = std::numeric_limits<double>::quiet_NaN();
+  worn_ = 0.0;
 }
 
 void SwingLiftAdaptation::update(const Input& in) noexcept {
@@ -59,6 +61,9 @@ void SwingLiftAdaptation::update(const Input& in) noexcept {
     measured_ = false;
     disturbed_ = false;
   }
+  // The worn share may change while the swing foot is on the floor (before its swing), so the first step of a
+  // walk lifts it already when the verdict comes in the double support before lift-off.
+  if (!in.single_support) worn_ = p_.enabled && in.worn ? p_.worn_extra : 0.0;
   disturbed_ = disturbed_ || in.disturbed;
   if (in.single_support && std::isfinite(in.measured_height)) {
     apex_ = measured_ ? std::max(apex_, in.measured_height) : in.measured_height;

@@ -32,6 +32,11 @@
 // fell after 7.1 s). The median of a leg's last three apexes instead of the engagement lagged: the worn robot's lift
 // oscillated (0–10 mm, period ~3 s) and it fell walking backward after 7.2 s.
 //
+// Worn joints (JointPlayEstimator): on a robot the estimator finds worn, both legs lift worn_extra more, and the
+// regulation above acts on top (13 + 7 = 20 mm: the lift of tools/robot/worn-joints.ini, which held every
+// field-walk target on the simulated worn robot, where the regulation to 8 mm alone lost turns). The worn share
+// changes only while no foot swings (Input::single_support false), so the foot being commanded never jumps.
+//
 // Parameters (SwingLiftAdaptation::Parameters; the constructor throws std::invalid_argument naming the field):
 // | name         | unit | default | meaning                                                           |
 // |--------------|------|---------|-------------------------------------------------------------------|
@@ -40,6 +45,7 @@
 // | engage_steps | –    | 1       | consecutive low steps of a leg that engage its adaptation, [1, 100] |
 // | gain         | –    | 1.0     | extra lift per metre of shortfall, per step, [0, 2]               |
 // | max_extra    | m    | 0.01    | largest extra lift, [0, 0.05]                                     |
+// | worn_extra   | m    | 0.007   | lift added on a robot with worn joints, [0, 0.05]                 |
 // | enabled      | –    | true    | false: the extra lift stays 0                                     |
 // Absolute apexes, not shares of step_height: a robot already given a higher lift (tools/robot/worn-joints.ini,
 // 20 mm) reaches 8 mm and is left alone (aiming at 60 % of 20 mm the adaptation raised it further, and a worn
@@ -60,6 +66,7 @@ class SwingLiftAdaptation {
     int engage_steps = 1;         ///< low steps in a row that engage a leg
     double gain = 1.0;            ///< extra lift per metre of shortfall, per step
     double max_extra = 0.01;      ///< m, largest extra lift
+    double worn_extra = 0.007;    ///< m, lift added while the joints are worn (Input::worn)
     bool enabled = true;          ///< false: the extra lift stays 0 (the apex is still measured)
   };
 
@@ -69,6 +76,7 @@ class SwingLiftAdaptation {
     Side swing_side = Side::Left;  ///< the leg that swings in this step
     double measured_height = 0.0;  ///< m, swing sole above the support sole (FK of the measured joints)
     bool disturbed = false;        ///< a push is being recovered: this step does not adapt the lift
+    bool worn = false;             ///< the joints are worn (JointPlayEstimator): worn_extra more lift
   };
 
   SwingLiftAdaptation();
@@ -79,15 +87,15 @@ class SwingLiftAdaptation {
   /// One cycle; a new step (step_begin changed) first adapts the extra lift of the leg that swung in the last.
   void update(const Input& in) noexcept;
 
-  /// The extra lift of this leg's swing [m] (changes only when a new step begins).
-  double extra(Side leg) const noexcept { return extra_[index(leg)]; }
+  /// The extra lift of this leg's swing [m] (changes only while no foot swings).
+  double extra(Side leg) const noexcept { return extra_[index(leg)] + worn_; }
   /// Apex measured over the last completed step with single support [m], counted or not (NaN before the first).
   double lastApex() const noexcept { return last_apex_; }
   const Parameters& parameters() const noexcept { return p_; }
 
  private:
   Parameters p_;
-  std::array<double, 2> extra_{};
+  std::array<double, 2> extra_{};  // the regulated extra per leg (extra() adds worn_)
   double step_begin_ = 0.0;
   Side swing_side_ = Side::Left;  // of the step in progress
   double apex_ = 0.0;      // of the step in progress
@@ -97,6 +105,7 @@ class SwingLiftAdaptation {
   std::array<bool, 2> engaged_{};       // per leg, the adaptation acts (engage_steps low steps were seen)
   bool disturbed_ = false;
   double last_apex_ = 0.0;
+  double worn_ = 0.0;  // worn_extra while the joints are worn (latched while no foot swings), else 0
 };
 
 }  // namespace naowalk

@@ -125,6 +125,35 @@ TEST_CASE(disabled_the_lift_stays_and_reset_clears_it) {
   CHECK_EQ(on.extra(Side::Right), 0.0);
 }
 
+TEST_CASE(worn_joints_add_worn_extra_to_both_legs_while_no_foot_swings) {
+  SwingLiftAdaptation a;  // worn_extra 7 mm
+  for (int i = 0; i < 4; ++i) walkStep(a, 0.25 * i, i % 2 ? Side::Right : Side::Left, 0.009);
+  CHECK_EQ(a.extra(Side::Left), 0.0);
+  // The verdict comes mid-swing: the foot in the air keeps its lift, the next step lifts both legs 7 mm more.
+  for (int k = 0; k < 25; ++k) {
+    const bool single = k >= 5;
+    a.update({1.0, single, Side::Left, single ? 0.009 : 0.0, false, k >= 10});
+    CHECK_EQ(a.extra(Side::Left), 0.0);  // before the verdict, and in the air after it: unchanged
+  }
+  a.update({1.25, false, Side::Right, 0.0, false, true});  // double support of the next step
+  CHECK_NEAR(a.extra(Side::Left), 0.007, 1e-15);
+  CHECK_NEAR(a.extra(Side::Right), 0.007, 1e-15);
+  // The regulation goes on beneath: a low right step adds its shortfall on top.
+  for (int k = 1; k < 25; ++k) a.update({1.25, k >= 5, Side::Right, k >= 5 ? 0.006 : 0.0, false, true});
+  a.update({1.5, false, Side::Left, 0.0, false, true});
+  CHECK_NEAR(a.extra(Side::Right), 0.007 + 0.002, 1e-15);
+  CHECK_NEAR(a.extra(Side::Left), 0.007, 1e-15);
+  // Healthy again: the worn share goes at the next double support; disabled, it never comes.
+  a.update({1.75, false, Side::Right, 0.0, false, false});
+  CHECK_NEAR(a.extra(Side::Right), 0.002, 1e-15);
+  CHECK_EQ(a.extra(Side::Left), 0.0);
+  SwingLiftAdaptation::Parameters p;
+  p.enabled = false;
+  SwingLiftAdaptation off(p);
+  off.update({0.0, false, Side::Left, 0.0, false, true});
+  CHECK_EQ(off.extra(Side::Left), 0.0);
+}
+
 TEST_CASE(invalid_parameters_are_refused_with_the_field_named) {
   SwingLiftAdaptation::Parameters p;
   p.target_apex = -0.001;
@@ -141,6 +170,9 @@ TEST_CASE(invalid_parameters_are_refused_with_the_field_named) {
   p = {};
   p.engage_steps = 0;
   CHECK_THROWS_WITH(SwingLiftAdaptation{p}, std::invalid_argument, "engage_steps");
+  p = {};
+  p.worn_extra = -0.001;
+  CHECK_THROWS_WITH(SwingLiftAdaptation{p}, std::invalid_argument, "worn_extra");
 }
 
 NAOWALK_TEST_MAIN()
