@@ -43,6 +43,11 @@ StateEstimator::Parameters estimatorParameters(const WalkingEngine::Parameters& 
   e.lag_cycles = p.lag_cycles;
   return e;
 }
+JointPlayEstimator::Parameters playParameters(const WalkingEngine::Parameters& p) {
+  JointPlayEstimator::Parameters j = p.play;
+  j.cycle_time = p.cycle_time;
+  return j;
+}
 AngularVelocityController::Parameters avcParameters(const WalkingEngine::Parameters& p) {
   AngularVelocityController::Parameters a = p.avc;
   a.lag_cycles = p.lag_cycles;
@@ -133,6 +138,7 @@ WalkingEngine::WalkingEngine(const Parameters& p)
       zmp_(params_.zmp),
       swing_(params_.swing),
       lift_(params_.lift),
+      play_(playParameters(params_)),
       kinematics_(params_.kinematics),
       estimator_(estimatorParameters(params_)),
       avc_(avcParameters(params_)),
@@ -174,6 +180,7 @@ void WalkingEngine::reset() noexcept {
   avc_.reset(state_y_);
   sagittal_.reset();
   lift_.reset();
+  play_.reset();
   location_.reset();
   calibrator_.reset();
   timing_.setTargetEnergy(calibrator_.target());
@@ -471,6 +478,10 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   const Step& now = planner_.plan()[planner_.plan().indexAt(t)];
   const bool walking = isWalking();  // the estimator's bias gate and the AVC's lead both depend on it
   const Side side = estimate(sensors, now, t, walking);
+  // 2b. Worn joints (joint_play_estimator.hpp): a robot with worn gears turns from foot_separation and at most
+  //     planner.worn_turn_speed, and lifts its feet lift.worn_extra higher (3c); from the next step not started.
+  telemetry_.play = play_.update(sensors.position, walking);
+  planner_.setWornJoints(telemetry_.play.worn);
 
   // 3. Step-timing control (paper §4.2): may move this step's exchange, and with it every later step,
   //    one cycle later — before the ZMP preview is sampled, so the preview shifts too.
@@ -481,7 +492,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   // 3c. The lift of the next steps from the lift the swing leg really made (swing_lift_adaptation.hpp).
   const bool single = now.support != Support::Double;
   lift_.update({now.t_begin, single && t >= now.swingBegin(), single ? now.swingSide() : Side::Left,
-                telemetry_.swing_height_measured, telemetry_.location.push_detected});
+                telemetry_.swing_height_measured, telemetry_.location.push_detected, telemetry_.play.worn});
   telemetry_.lift_extra = single ? lift_.extra(now.swingSide()) : 0.0;
 
   // 4. ZMP reference p_{k+1} .. p_{k+N} (paper-notes.md §1: the column starts one sample ahead).
@@ -556,6 +567,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   // 9. Output.
   MotorCommand cmd;
   cmd.position = q;
+  play_.recordCommand(q);
   for (std::size_t i = 0; i < kJointCount; ++i) {
     const bool leg = i >= index(Joint::LHipYawPitch) && i <= index(Joint::RAnkleRoll);
     cmd.stiffness[i] = leg ? params_.leg_stiffness : params_.arm_stiffness;

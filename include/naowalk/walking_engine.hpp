@@ -15,6 +15,7 @@
 
 #include "naowalk/angular_velocity_controller.hpp"
 #include "naowalk/footstep_planner.hpp"
+#include "naowalk/joint_play_estimator.hpp"
 #include "naowalk/leg_kinematics.hpp"
 #include "naowalk/preview_mpc.hpp"
 #include "naowalk/sagittal_balance.hpp"
@@ -104,6 +105,7 @@ struct Telemetry {
   bool target_energy_calibrated = false;  ///< E_t measured on this robot's nominal gait
   double swing_height_measured = 0.0;  ///< m, swing sole above the support sole, FK of the measured joints
   double lift_extra = 0.0;             ///< m, lift added to swing.step_height (SwingLiftAdaptation)
+  JointPlayEstimator::Output play;     ///< tracking error of the leg joints and the worn-joints verdict
 };
 
 /// The engine's step-timing parameters: the paper's, with halfway_fraction 0.30 (WalkingEngine::Parameters::timing).
@@ -131,6 +133,7 @@ class WalkingEngine {
   /// | zmp.* | | | ZmpReference::Parameters |
   /// | swing.* | | | SwingFootTrajectory::Parameters (engine defaults step_height 0.013 m, travel_share 0.8, rise_share 0.3, see below) |
   /// | lift.* | | | SwingLiftAdaptation::Parameters (the measured lift raises the commanded one) |
+  /// | play.* | | | JointPlayEstimator::Parameters (worn joints: + lift.worn_extra, turns ≤ planner.worn_turn_speed from foot_separation; cycle_time from above) |
   /// | kinematics.* | | | LegKinematics::Parameters |
   /// | estimator.* | | | StateEstimator::Parameters (cycle_time is taken from above) |
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
@@ -169,6 +172,7 @@ class WalkingEngine {
     /// cost 0.3–0.4 N·s of the swing-side push envelope.
     SwingFootTrajectory::Parameters swing{0.013, 0.8, 0.3};
     SwingLiftAdaptation::Parameters lift;
+    JointPlayEstimator::Parameters play;
     LegKinematics::Parameters kinematics;
     StateEstimator::Parameters estimator;
     AngularVelocityController::Parameters avc;
@@ -249,6 +253,7 @@ class WalkingEngine {
   ZmpReference zmp_;
   SwingFootTrajectory swing_;
   SwingLiftAdaptation lift_;
+  JointPlayEstimator play_;
   LegKinematics kinematics_;
   StateEstimator estimator_;
   AngularVelocityController avc_;

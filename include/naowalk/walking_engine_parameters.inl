@@ -39,6 +39,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
     "p of the combined-request limit: sum of (abs(v_i) / v_i,max)^p <= 1 (2: ellipsoid)");
   v("planner.turning_stance", p.planner.turning_stance, "-",
     "turn from feet wide enough that the turning foot need not be moved out (false: from foot_separation)");
+  v("planner.worn_turn_speed", p.planner.worn_turn_speed, "rad/s", "largest turn request while the joints are worn");
   v("planner.start_delay", p.planner.start_delay, "s", "double support between a walk request and lift-off");
   v("planner.stand_transfer", p.planner.stand_transfer, "s", "ZMP transfer into the midpoint when stopping");
   v("planner.foot_clearance", p.planner.foot_clearance, "m", "gap kept between the feet (no-crossing rule)");
@@ -55,6 +56,14 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("lift.gain", p.lift.gain, "-", "extra lift per metre of measured shortfall, per step");
   v("lift.max_extra", p.lift.max_extra, "m", "largest extra lift");
   v("lift.enabled", p.lift.enabled, "-", "the measured lift raises the commanded one on/off");
+  v("lift.worn_extra", p.lift.worn_extra, "m", "lift added while the joints are worn (play.*)");
+  v("play.worn_error", p.play.worn_error, "rad", "leg joints' tracking error above which they count as worn");
+  v("play.healthy_error", p.play.healthy_error, "rad", "tracking error below which a worn verdict is withdrawn");
+  v("play.filter_time", p.play.filter_time, "s", "time constant of the tracking error's low-pass");
+  v("play.min_walk_time", p.play.min_walk_time, "s", "walking time before the first worn-joints verdict");
+  v("play.max_delay_cycles", p.play.max_delay_cycles, "cycles", "largest command-to-measurement delay tried");
+  v("play.assume_worn", p.play.assume_worn, "-", "treat the joints as worn from the start (a robot known to be worn)");
+  v("play.enabled", p.play.enabled, "-", "worn-joints detection on/off (the error is still estimated)");
   v("estimator.accel_time_constant", p.estimator.accel_time_constant, "s",
     "complementary filter: accelerometer correction time constant");
   v("estimator.bias_time_constant", p.estimator.bias_time_constant, "s", "gyro bias averaging while standing");

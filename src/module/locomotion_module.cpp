@@ -71,7 +71,8 @@ std::string statusJson(const ModuleStatus& s) {
                 "\"mailbox_drops\":%llu,\"imu_stuck\":%llu,\"fsr_faults\":%llu,\"packet_gaps\":%llu,"
                 "\"duplicate_packets\":%llu,\"falls\":%llu,\"not_recoverable_falls\":%llu,\"last_cycle_us\":%.1f,\"max_cycle_us\":%.1f,"
                 "\"measured_period_ms\":%.3f,\"engine_cycle_time_ms\":%.3f,\"period_mismatch\":%s,"
-                "\"balance\":\"%s\",\"odometry\":{\"x\":%.4f,\"y\":%.4f,\"theta\":%.4f}}",
+                "\"balance\":\"%s\",\"odometry\":{\"x\":%.4f,\"y\":%.4f,\"theta\":%.4f},"
+                "\"joints_worn\":%s,\"joint_play_error_deg\":%.2f}",
                 moduleStateName(s.state), s.connected ? "true" : "false",
                 static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.missed_deadlines),
                 static_cast<unsigned long long>(s.invalid_commands),
@@ -82,7 +83,8 @@ std::string statusJson(const ModuleStatus& s) {
                 static_cast<unsigned long long>(s.falls), static_cast<unsigned long long>(s.not_recoverable_falls),
                 s.last_cycle_time * 1e6, s.max_cycle_time * 1e6, s.measured_period * 1e3,
                 s.engine_cycle_time * 1e3, s.period_mismatch ? "true" : "false", balanceModeName(s.balance),
-                s.odometry.x, s.odometry.y, s.odometry.theta);
+                s.odometry.x, s.odometry.y, s.odometry.theta, s.joints_worn ? "true" : "false",
+                s.joint_play_error * 180.0 / M_PI);
   return buf;
 }
 
@@ -225,6 +227,7 @@ void LocomotionModule::Impl::watchdogLoop() {
 
 void LocomotionModule::Impl::serviceLoop() {
   bool mismatch_reported = false;
+  bool worn_reported = false;
   while (running.load()) {
     sleepFor(0.1);
     delete retired.exchange(nullptr);
@@ -238,6 +241,19 @@ void LocomotionModule::Impl::serviceLoop() {
       message(buf);
     }
     mismatch_reported = s.period_mismatch;
+    if (s.joints_worn != worn_reported) {
+      char buf[256];
+      if (s.joints_worn)
+        std::snprintf(buf, sizeof(buf),
+                      "leg joints look worn: they stay %.1f deg from the commands on average; walking with more "
+                      "swing lift and slower turns (engine play.*, lift.worn_extra, planner.worn_turn_speed)",
+                      s.joint_play_error * 180.0 / M_PI);
+      else
+        std::snprintf(buf, sizeof(buf), "leg joints no longer look worn (%.1f deg from the commands); normal walk",
+                      s.joint_play_error * 180.0 / M_PI);
+      message(buf);
+    }
+    worn_reported = s.joints_worn;
   }
 }
 

@@ -114,6 +114,10 @@ void LocomotionModule::Impl::publish() noexcept {
   st.state = state;
   st.balance = balance;
   st.odometry = engine->odometry();
+  if (const Telemetry* t = engine->telemetry()) {
+    st.joints_worn = t->play.worn;
+    st.joint_play_error = t->play.error;
+  }
   st.log_drops = log_drops.load(std::memory_order_relaxed);
   st.mailbox_drops = mailbox_drops.load(std::memory_order_relaxed);
   status_lock.write(st);

@@ -65,7 +65,7 @@ void writeTraceCsv(const RunResult& r, std::ostream& o) {
   for (std::size_t j = 0; j < kJointCount; ++j) o << ",q_" << jointName(static_cast<Joint>(j));
   o << ",sole_l_x,sole_l_y,sole_r_x,sole_r_y,clearance_l,clearance_r,com_meas_x,com_meas_y,com_meas_vy,"
        "sagittal_ankle,location_error_x,location_error_y,location_dx,location_dy,sole_yaw_l,sole_yaw_r,torso_yaw_cmd,"
-       "swing_height_meas,lift_extra\n";
+       "swing_height_meas,lift_extra,play_error,joints_worn\n";
   for (const TraceRow& w : r.trace) {
     const double vals[] = {w.time, w.com.x(), w.com.y(), w.com.z(), w.com_velocity.y(), w.zmp.x(), w.zmp.y(),
                            w.com_cmd.x(), w.com_cmd.y(), w.zmp_ref.x(), w.zmp_ref.y(), w.torso_roll, w.torso_pitch,
@@ -100,10 +100,11 @@ void writeTraceCsv(const RunResult& r, std::ostream& o) {
                      w.sole_clearance[1], w.com_measured.x(), w.com_measured.y(), w.com_measured_vy, w.sagittal_ankle,
                      w.location_error.x(), w.location_error.y(), w.location_correction.x(),
                      w.location_correction.y(), w.sole_yaw[0], w.sole_yaw[1], w.torso_yaw_cmd, w.swing_height_measured,
-                     w.lift_extra}) {
+                     w.lift_extra, w.play_error}) {
       o << ',';
       num(o, v);
     }
+    o << ',' << (w.joints_worn ? 1 : 0);
     o << '\n';
   }
 }

@@ -137,8 +137,8 @@ TEST_CASE(the_shipped_robot_files_load) {
   // Tests run in test/: the platform's file and the worn robot's on top of it, as the worn file's header says.
   const ModuleConfig c = loadConfigFiles({"../tools/robot/v6.ini", "../tools/robot/worn-joints.ini"});
   CHECK_EQ(c.engine.cycle_time, 0.012);
-  CHECK_EQ(c.engine.swing.step_height, 0.02);
-  CHECK(!c.engine.planner.turning_stance);
+  CHECK(c.engine.play.assume_worn);
+  CHECK_EQ(c.engine.swing.step_height, 0.013);  // the worn walk comes from the verdict, not from the file
 }
 
 NAOWALK_TEST_MAIN()

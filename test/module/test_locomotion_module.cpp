@@ -340,6 +340,7 @@ TEST_CASE(status_json_has_the_documented_fields) {
   CHECK(j.find("\"last_cycle_us\":") != std::string::npos);
   CHECK(j.find("\"balance\":\"full\"") != std::string::npos);
   CHECK(j.find("\"odometry\":{\"x\":") != std::string::npos);
+  CHECK(j.find("\"joints_worn\":false,\"joint_play_error_deg\":0.00}") != std::string::npos);  // no telemetry
   CHECK_EQ(j.find('\n'), std::string::npos);
 }
 

@@ -7,10 +7,12 @@
 // sideways, 1.57–1.75 rad/s; src/sim/model/README.md §8).
 //
 // A worn robot (issue 13, item 6): with 5° of play at every leg joint (src/sim/variants/play-worn.ini, B-Human's
-// "worn joints" threshold) the defaults walk backward at 0.16 m/s (80 % of the field-walk target) because the swing
-// lift adapts to the lift the leg really makes (swing_lift_adaptation.hpp; without it the hanging swing leg lifted
-// its sole 4 mm of 13 and the robot fell after 4.4 s), but fall turning at 1.6 rad/s (the turning stance, 3.2 s);
-// the worn robot's parameter file tools/robot/worn-joints.ini (a 20 mm swing lift, no turning stance) walks both.
+// "worn joints" threshold) the defaults recognise the worn joints 0.1 s into the walk (joint_play_estimator.hpp)
+// and walk a worn robot's walk: 7 mm more swing lift, turning from foot_separation and at most 1.4 rad/s. So it
+// walks backward at 0.16 m/s (80 % of the field-walk target; with the lift adaptations off the hanging swing leg
+// lifted its sole 4 mm of 13 and the robot fell after 4.4 s) and turns when asked for 1.6 rad/s (1.0 rad/s
+// walked; with the detection off the turning stance fell after 3.2 s). The worn robot's parameter file
+// tools/robot/worn-joints.ini (the worn walk from the first cycle) walks both too.
 #include "check.hpp"
 
 #if NAOWALK_SIM_HAS_SERVER
@@ -103,21 +105,25 @@ TEST_CASE(turn_1_6_rad_s) { fieldWalk("turn left", 0.0, 0.0, 1.6, 2); }
 TEST_CASE(turn_right_2_0_rad_s_on_the_spot) { fieldWalk("turn right", 0.0, 0.0, -2.0, 2, 0.03); }
 
 TEST_CASE(worn_robot_backward_0_16_m_s) {
-  fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWorn);  // measured −0.154 m/s over 30 s (lift adapted)
-  // With the adaptation off the feet drag and the robot tips over its heels.
+  fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWorn);  // measured −0.155 m/s over 30 s
+  // With the lift adaptations off the feet drag and the robot tips over its heels.
   const Robot worn_fixed_lift{kWorn.sim_parameters, "", "lift.enabled = false"};
   CHECK(walk("worn, backward", -0.16, 0.0, 0.0, worn_fixed_lift).fell);
-  fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWornWithItsFile);  // measured −0.153 m/s over 30 s
+  fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWornWithItsFile);
 }
 
 TEST_CASE(worn_robot_turn_1_6_rad_s) {
-  CHECK(walk("worn, turn left", 0.0, 0.0, 1.6, kWorn).fell);  // the turning stance falls on the worn robot
-  // It holds with its file, slower: 1.1 rad/s over 30 s, and circles (the turning stance is off).
-  const RunResult r = walk("worn, turn left", 0.0, 0.0, 1.6, kWornWithItsFile);
-  CHECK(!r.fell);
-  CHECK(r.final_state == "walking");
-  CHECK_EQ(r.missed_answers, 0u);
-  CHECK(strideVelocity(r.trace, kSteadyFrom, kSeconds).vtheta > 0.8);
+  // Recognised as worn, it turns at most 1.4 rad/s from foot_separation: 1.0 rad/s walked (30 s, seeds 1–6 each
+  // way: 0.99–1.02), circling at 0.06 m/s.
+  for (const Robot& robot : {kWorn, kWornWithItsFile}) {
+    const RunResult r = walk("worn, turn left", 0.0, 0.0, 1.6, robot);
+    CHECK(!r.fell);
+    CHECK(r.final_state == "walking");
+    CHECK_EQ(r.missed_answers, 0u);
+    CHECK(strideVelocity(r.trace, kSteadyFrom, kSeconds).vtheta > 0.8);
+  }
+  // Not recognised, the healthy robot's turning stance falls on the worn robot.
+  CHECK(walk("worn, turn left", 0.0, 0.0, 1.6, Robot{kWorn.sim_parameters, "", "play.enabled = false"}).fell);
 }
 
 #endif  // without the module library there is no closed loop to test

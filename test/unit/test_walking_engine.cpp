@@ -251,8 +251,11 @@ TEST_CASE(a_swing_leg_measured_low_gets_a_higher_commanded_lift) {
   // Echoed joints: the measured lift is the commanded 13 mm, above the 8 mm target: the lift stays as planned.
   // Joints measured at the standing pose: the swing sole never rises, so each leg's lift grows by the shortfall
   // per step up to max_extra (swing_lift_adaptation.hpp).
+  // (Joints that do not follow at all also count as worn, joint_play_estimator.hpp: its response is off here.)
   for (const bool echo : {true, false}) {
-    WalkingEngine engine;
+    WalkingEngine::Parameters p;
+    p.play.enabled = false;
+    WalkingEngine engine(p);
     SensorFrame s;
     s.position = engine.standingPose();
     double apex = 0.0, extra = 0.0;
@@ -273,3 +276,46 @@ TEST_CASE(a_swing_leg_measured_low_gets_a_higher_commanded_lift) {
     }
   }
 }
+
+TEST_CASE(joints_measured_inside_a_dead_zone_make_the_walk_a_worn_robots) {
+  // The measured joints are the commands of 4 cycles ago; worn, each leg joint is also held 2.5° to one side
+  // (the side alternating between the joints and with each step, as the load changes): half of a 5° dead zone.
+  // Healthy: the lift stays 13 mm and the 2 rad/s turn is planned. Worn: the verdict comes ~0.1 s into the walk,
+  // before the first lift-off, so every step lifts 13 + 7 mm, and the turn is clipped to 1.4 rad/s.
+  constexpr double kHalfPlay = 2.5 * M_PI / 180.0;
+  for (const bool worn : {false, true}) {
+    WalkingEngine engine;
+    std::array<JointArray, 4> sent;
+    sent.fill(engine.standingPose());
+    SensorFrame s;
+    double apex = 0.0, first_worn = -1.0;
+    for (int k = 0; k < 420; ++k) {
+      s.position = sent[k % 4];
+      if (worn)
+        for (std::size_t j = index(Joint::LHipYawPitch); j <= index(Joint::RAnkleRoll); ++j)
+          s.position[j] += (k / 25 + j) % 2 ? kHalfPlay : -kHalfPlay;
+      // 0.2 s of standing first (the module's ramp on a robot): the command history is full when the walk starts.
+      const WalkRequest r = k < 20 ? WalkRequest::stand() : WalkRequest::velocity(0.0, 0.0, 2.0);
+      sent[k % 4] = engine.step(s, r).position;
+      const Telemetry& t = engine.telemetry();
+      if (t.play.worn && first_worn < 0.0) first_worn = t.time;
+      apex = std::max({apex, t.left_foot.z(), t.right_foot.z()});
+      CHECK(std::isfinite(t.play.error));
+    }
+    const Telemetry& t = engine.telemetry();
+    std::printf("%s: tracking error %.2f deg at a delay of %d cycles, worn from %.2f s, apex %.1f mm\n",
+                worn ? "worn" : "healthy", t.play.error * 180.0 / M_PI, t.play.delay_cycles, first_worn, 1000.0 * apex);
+    CHECK_EQ(t.play.worn, worn);
+    CHECK_EQ(engine.planner().wornJoints(), worn);
+    CHECK_NEAR(engine.planner().request().vtheta, worn ? 1.4 : 2.0, 1e-12);
+    CHECK_NEAR(apex, worn ? 0.020 : 0.013, 1e-9);
+    if (worn) {
+      CHECK_GT(first_worn, 0.2);
+      CHECK_LT(first_worn, 0.2 + engine.parameters().planner.start_delay);  // before the first foot leaves the floor
+    } else {
+      CHECK_EQ(t.play.delay_cycles, 4);
+      CHECK_LT(t.play.error, 1e-9);
+    }
+  }
+}
+

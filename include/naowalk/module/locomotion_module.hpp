@@ -156,6 +156,8 @@ struct ModuleStatus {
   bool period_mismatch = false;        ///< |measured − engine| > period_tolerance · engine
   BalanceMode balance = BalanceMode::Open;
   Pose2 odometry;
+  bool joints_worn = false;            ///< the engine judges the leg gears worn (joint_play_estimator.hpp)
+  double joint_play_error = 0.0;       ///< rad, its measure: leg joints' mean distance to the delayed commands
 };
 
 /// One line of JSON describing `s` (no trailing newline), e.g. for the control endpoint's `status`.
