@@ -479,7 +479,8 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   const bool walking = isWalking();  // the estimator's bias gate and the AVC's lead both depend on it
   const Side side = estimate(sensors, now, t, walking);
   // 2b. Worn joints (joint_play_estimator.hpp): a robot with worn gears turns from foot_separation and at most
-  //     planner.worn_turn_speed, and lifts its feet lift.worn_extra higher (3c); from the next step not started.
+  //     planner.worn_turn_speed (from the next step not started), and lifts its feet lift.worn_extra higher (3c,
+  //     from the next swing).
   telemetry_.play = play_.update(sensors.position, walking);
   planner_.setWornJoints(telemetry_.play.worn);
 
