@@ -36,6 +36,8 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
   require(std::isfinite(p.max_rate) && p.max_rate > 0.0 && p.max_rate <= 10.0, "max_rate", "in (0, 10] m/s");
   require(std::isfinite(p.window) && p.window >= 0.0 && p.window <= 1.0, "window", "in [0, 1] s");
   require(std::isfinite(p.com_shift) && p.com_shift >= 0.0 && p.com_shift <= 1.0, "com_shift", "in [0, 1]");
+  require(std::isfinite(p.worn_com_shift) && p.worn_com_shift >= 0.0 && p.worn_com_shift <= 1.0, "worn_com_shift",
+          "in [0, 1]");
   require(std::isfinite(p.push_error) && p.push_error > 0.0, "push_error", "> 0 m");
   require(std::isfinite(p.fast_turn_push_error) && p.fast_turn_push_error >= p.push_error, "fast_turn_push_error",
           ">= push_error");

@@ -391,9 +391,10 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
     const Pose2 before = support.relative(current.swing_target);
     const Pose2 after = planner_.relocateCurrentStep(t, telemetry_.location.correction);
     planner_.update(t, planUntil(t));
-    // The commanded CoM moves with the foot along the support foot's x by com_shift of the relocation.
-    const Eigen::Vector2d d = Eigen::Rotation2Dd(support.theta) *
-                              Eigen::Vector2d(params_.location.com_shift * (after.x - before.x), 0.0);
+    // The commanded CoM moves with the foot along the support foot's x by com_shift of the relocation (worn
+    // joints: worn_com_shift, step_location_controller.hpp).
+    const double shift = telemetry_.play.worn ? params_.location.worn_com_shift : params_.location.com_shift;
+    const Eigen::Vector2d d = Eigen::Rotation2Dd(support.theta) * Eigen::Vector2d(shift * (after.x - before.x), 0.0);
     state_x_.x() += d.x();
     state_y_.x() += d.y();
   }

@@ -57,8 +57,10 @@
 //     only from there (the simulated one fell turning at 1.6 rad/s from any stance of 0.105 m or wider).
 //   * Worn joints (setWornJoints; the engine's JointPlayEstimator decides): the turn starts from foot_separation
 //     whatever turning_stance says, and the turn request is clipped to worn_turn_speed. The simulated worn robot
-//     (5° of play at every leg joint, 20 mm lift) asked for 1.6 rad/s fell in 6 of 12 runs of 30 s (seeds 1–6 each
-//     way) and turned 0.96–1.07 rad/s in the others; asked for 1.4 it held 12 of 12 at 0.99–1.02 rad/s.
+//     (5° of play at every leg joint, 20 mm lift), balance `both`, asked for 1.6 rad/s fell in 6 of 12 runs of 30 s
+//     (seeds 1–6 each way) and turned 0.96–1.07 rad/s in the others; asked for 1.4 it held 12 of 12 at
+//     0.99–1.02 rad/s, but with `full` (step location) turning left fell in 2 of 3 runs (9.9 s); asked for 1.2
+//     it held 12 of 12 with each (`both` 0.79–0.83 rad/s, `full` 0.75–1.04).
 //   * No crossing ("lane" rule, stronger than rectangle non-overlap): every foot is a rectangle
 //     (foot_toe ahead, foot_heel behind the foot frame, ±foot_half_width sideways). A swing target is
 //     accepted only if (a) the whole swing-foot rectangle lies beyond the support foot's inner edge line
@@ -125,7 +127,7 @@
 // | max_acceleration_theta | rad/s² | 4.0 | the same for vθ                                                    |
 // | combination_exponent | 1    | 1.0     | p of the combined-request limit (speed region below), [1, 16]      |
 // | turning_stance       | –    | true    | turn from the turning separation ("Turning" above); false: from foot_separation |
-// | worn_turn_speed      | rad/s | 1.4    | largest turn request on a robot with worn joints ("Worn joints" above), > 0 |
+// | worn_turn_speed      | rad/s | 1.2    | largest turn request on a robot with worn joints ("Worn joints" above), > 0 |
 // | fast_turn_from       | 1    | 0.75    | turn per step / max_step_turn above which a turn is fast ("Turning" above), [0, 0.99] |
 // | turn_step_backward   | m    | 0.065   | the box behind the support foot for a fast step turning max_step_turn (never below max_step_backward), [0, 1] |
 // | turn_double_support_share | 1 | 0.3  | double-support share of a fast turn of max_step_turn per step, [0, 0.99] |
@@ -234,7 +236,7 @@ class FootstepPlanner {
     double max_acceleration_theta = 4.0;  ///< rad/s², change of vθ between steps (0: none)
     double combination_exponent = 1.0;    ///< p of the combined-request limit Σ|v_i/v_i,max|^p ≤ 1, [1, 16]
     bool turning_stance = true;           ///< turn from the turning separation (turningSeparation); false: foot_separation
-    double worn_turn_speed = 1.4;         ///< rad/s, largest turn request while the joints are worn (setWornJoints)
+    double worn_turn_speed = 1.2;         ///< rad/s, largest turn request while the joints are worn (setWornJoints)
     double fast_turn_from = 0.75;             ///< share of max_step_turn per step above which a turn is fast ("Turning")
     double turn_double_support_share = 0.3;   ///< double_support_share at a turn of max_step_turn per step
     double turn_step_backward = 0.065;        ///< m, max_step_backward for a step turning max_step_turn

@@ -3,10 +3,11 @@
 //
 // Why: a Nao with worn gears (about 5° of play per leg joint, B-Human's threshold for a "worn joints" warning)
 // needs a different walk than a healthy one: on the simulated Nao with 5° of play at every leg joint the
-// defaults fell turning at 1.6 rad/s (after 3.2 and 21.3 s), while tools/robot/worn-joints.ini (20 mm lift,
-// turning from foot_separation) held every field-walk target. The same settings cost a healthy robot speed
-// (a 20 mm lift: 0.303 → 0.273 m/s forward; the narrow turning stance: 1.79 → 1.66 rad/s at 2 rad/s).
-// So the engine has to know which robot it drives. B-Human's JointPlayProvider estimates the same thing from
+// defaults fell turning at 1.6 rad/s (after 3.2 and 21.3 s; with `full` walking backward too), while a worn
+// robot's settings (20 mm lift, turning from foot_separation) held every field-walk target. The same settings
+// cost a healthy robot speed (a 20 mm lift: 0.303 → 0.273 m/s forward; the narrow turning stance: 1.79 → 1.66
+// rad/s at 2 rad/s). So the engine has to know which robot it drives; on the worn verdict it walks the worn
+// robot's walk (walking_engine.cpp step 2b: lift.worn_extra, planner.worn_turn_speed, location.worn_com_shift). B-Human's JointPlayProvider estimates the same thing from
 // the difference between the measured and the (delayed) requested joint positions while walking; this class
 // does that with its own statistic, below.
 //

@@ -39,6 +39,11 @@
 //   relocation. Without it a robot pushed backward while walking at 0.2 m/s stepped back while its commanded
 //   CoM walked on: 0.15 m ahead of the real one after 1 s, the torso pitched back and it fell (envelope walking
 //   at 0.2 m/s, swing side: 0.83 → 0.89 of the fixed pose; on the spot forward 1.41 → 1.47).
+//   On a robot with worn joints (joint_play_estimator.hpp) the engine uses worn_com_shift (0) instead: on the
+//   simulated robot with 5° of play the CoM shift made `full` fall walking backward at 0.16 m/s (4.8 s) and
+//   turning at 1.6 rad/s (3.4, 3.8 s), and its push limits on the spot were forward 1.86, backward 0.57 N·s
+//   (means over the five phases); without it the walks hold and the limits are 3.13 and 1.77 N·s. (The
+//   healthy robot keeps 0.5: without the shift forward 3.67 → 3.51, backward 1.68 → 1.75 N·s.)
 // * push_detected: an error of more than push_error (0.12 m) is a push, not the gait's own lag (undisturbed
 //   walking at 0.3 m/s or turning at 2 rad/s reaches |e| ≈ 0.10 m); the engine raises the sagittal gyro
 //   balance gains for the rest of that step (sagittal_balance.hpp push_gain_scale).
@@ -83,6 +88,7 @@
 // | max_outward       | m    | 0.10    | largest outward Δu_y, [0, 0.2]                                       |
 // | max_rate          | m/s  | 1.0     | largest change of Δu per second (per axis), (0, 10]                   |
 // | com_shift         | –    | 0.5     | share of a sagittal relocation also applied to the commanded CoM (engine), [0, 1] |
+// | worn_com_shift    | –    | 0.0     | com_shift on a robot with worn joints (engine), [0, 1]                 |
 // | push_error        | m    | 0.12    | |e| beyond this counts as a push (Output::push_detected), > 0            |
 // | fast_turn_push_error | m | 0.3     | the same at the box's fastest turn (Input::fast_turn = 1; linear in f), ≥ push_error |
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
@@ -120,6 +126,7 @@ class StepLocationController {
     double window = 0.16;
     double after_switch = 0.0;
     double com_shift = 0.5;
+    double worn_com_shift = 0.0;  ///< com_shift while the joints are worn (JointPlayEstimator)
     double push_error = 0.12;
     double fast_turn_push_error = 0.3;
     double bias_time = 5.0;

@@ -106,6 +106,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("location.window", p.location.window, "s", "act only this long before the switch of the pendulum origin");
   v("location.after_switch", p.location.after_switch, "s", "keep acting this long after the switch");
   v("location.com_shift", p.location.com_shift, "-", "share of a sagittal relocation applied to the commanded CoM");
+  v("location.worn_com_shift", p.location.worn_com_shift, "-", "the same while the joints are worn (play.*)");
   v("location.push_error", p.location.push_error, "m", "capture-point error at the switch that counts as a push");
   v("location.fast_turn_push_error", p.location.fast_turn_push_error, "m", "the same at the box's fastest turn (linear from 1.5 rad/s)");
   v("location.bias_time", p.location.bias_time, "s", "time constant of the CoM offset removed as bias (0: off)");

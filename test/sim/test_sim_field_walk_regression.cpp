@@ -8,7 +8,7 @@
 //
 // A worn robot (issue 13, item 6): with 5° of play at every leg joint (src/sim/variants/play-worn.ini, B-Human's
 // "worn joints" threshold) the defaults recognise the worn joints 0.1 s into the walk (joint_play_estimator.hpp)
-// and walk a worn robot's walk: 7 mm more swing lift, turning from foot_separation and at most 1.4 rad/s. So it
+// and walk a worn robot's walk: 7 mm more swing lift, turning from foot_separation and at most 1.2 rad/s. So it
 // walks backward at 0.16 m/s (80 % of the field-walk target; with the lift adaptations off the hanging swing leg
 // lifted its sole 4 mm of 13 and the robot fell after 4.4 s) and turns when asked for 1.6 rad/s (1.0 rad/s
 // walked; with the detection off the turning stance fell after 3.2 s). The worn robot's parameter file
@@ -42,11 +42,12 @@ struct Robot {
   std::string engine_text;     ///< one "[engine]" line applied on top of engine_config (empty: none)
 };
 
-/// Walk (vx, vy, vθ) for 15 s from standing with `both`; print the outcome and the speed reached from 3 s.
-RunResult walk(const char* what, double vx, double vy, double vtheta, const Robot& robot = {}) {
+/// Walk (vx, vy, vθ) for 15 s from standing (`both` unless told); print the outcome and the speed reached from 3 s.
+RunResult walk(const char* what, double vx, double vy, double vtheta, const Robot& robot = {},
+               BalanceMode balance = BalanceMode::Both) {
   Scenario s;
   s.name = what;
-  s.balance = BalanceMode::Both;
+  s.balance = balance;
   s.seconds = kSeconds;
   ScenarioEvent e;
   e.time = 0.0;
@@ -106,6 +107,8 @@ TEST_CASE(turn_right_2_0_rad_s_on_the_spot) { fieldWalk("turn right", 0.0, 0.0, 
 
 TEST_CASE(worn_robot_backward_0_16_m_s) {
   fieldWalk("worn, backward", -0.16, 0.0, 0.0, 0, -1.0, kWorn);  // measured −0.155 m/s over 30 s
+  // The default configuration `full` too (with the CoM shift of its sagittal relocations it fell after 4.8 s).
+  CHECK(!walk("worn, backward", -0.16, 0.0, 0.0, kWorn, BalanceMode::Full).fell);
   // With the lift adaptations off the feet drag and the robot tips over its heels.
   const Robot worn_fixed_lift{kWorn.sim_parameters, "", "lift.enabled = false"};
   CHECK(walk("worn, backward", -0.16, 0.0, 0.0, worn_fixed_lift).fell);
@@ -113,15 +116,18 @@ TEST_CASE(worn_robot_backward_0_16_m_s) {
 }
 
 TEST_CASE(worn_robot_turn_1_6_rad_s) {
-  // Recognised as worn, it turns at most 1.4 rad/s from foot_separation: 1.0 rad/s walked (30 s, seeds 1–6 each
-  // way: 0.99–1.02), circling at 0.06 m/s.
+  // Recognised as worn, it turns at most 1.2 rad/s from foot_separation (30 s, seeds 1–6 each way: `both`
+  // 0.79–0.83 rad/s walked, `full` — the default, with the worn robot's CoM shift off — 0.75–1.04), circling.
   for (const Robot& robot : {kWorn, kWornWithItsFile}) {
     const RunResult r = walk("worn, turn left", 0.0, 0.0, 1.6, robot);
     CHECK(!r.fell);
     CHECK(r.final_state == "walking");
     CHECK_EQ(r.missed_answers, 0u);
-    CHECK(strideVelocity(r.trace, kSteadyFrom, kSeconds).vtheta > 0.8);
+    CHECK(strideVelocity(r.trace, kSteadyFrom, kSeconds).vtheta > 0.6);
   }
+  const RunResult full = walk("worn, turn left", 0.0, 0.0, 1.6, kWorn, BalanceMode::Full);
+  CHECK(!full.fell);
+  CHECK(strideVelocity(full.trace, kSteadyFrom, kSeconds).vtheta > 0.6);
   // Not recognised, the healthy robot's turning stance falls on the worn robot.
   CHECK(walk("worn, turn left", 0.0, 0.0, 1.6, Robot{kWorn.sim_parameters, "", "play.enabled = false"}).fell);
 }

@@ -826,7 +826,7 @@ TEST_CASE(turning_on_the_spot_keeps_its_centre) {
 }
 
 TEST_CASE(worn_joints_turn_from_foot_separation_and_at_most_worn_turn_speed) {
-  // The worn response (header, "Worn joints"): the request in force is clipped again to worn_turn_speed (1.4),
+  // The worn response (header, "Worn joints"): the request in force is clipped again to worn_turn_speed (1.2),
   // the steps not started are re-planned from foot_separation; healthy again, the request asked for returns.
   FootstepPlanner fp;
   fp.reset(0.0, nominalLeft(), nominalRight());
@@ -846,15 +846,15 @@ TEST_CASE(worn_joints_turn_from_foot_separation_and_at_most_worn_turn_speed) {
   CHECK_GT(closingSeparation(4.0), 0.13);  // the turning stance
   fp.setWornJoints(true);
   CHECK(fp.wornJoints());
-  CHECK_NEAR(fp.request().vtheta, 1.4, 1e-12);
+  CHECK_NEAR(fp.request().vtheta, 1.2, 1e-12);
   CHECK_NEAR(fp.request().vx, 0.02, 1e-12);
   CHECK_NEAR(closingSeparation(7.0), 0.10, 1e-12);
-  // Every step turns at most 2·1.4·T (the acceleration limit ramps down to it).
+  // Every step turns at most 2·1.2·T (the acceleration limit ramps down to it).
   for (std::size_t i = 0; i < fp.plan().size(); ++i)
-    if (fp.plan()[i].t_begin > t) CHECK_LE(std::fabs(fp.plan()[i].speed.theta), 1.4 + 1e-12);
+    if (fp.plan()[i].t_begin > t) CHECK_LE(std::fabs(fp.plan()[i].speed.theta), 1.2 + 1e-12);
   FootstepPlanner::RequestReport r = fp.setRequest(WalkRequest::velocity(0.0, 0.0, -2.0));
   CHECK(r.clipped);
-  CHECK_NEAR(r.applied.vtheta, -1.4, 1e-12);
+  CHECK_NEAR(r.applied.vtheta, -1.2, 1e-12);
   fp.setWornJoints(false);
   CHECK_NEAR(fp.request().vtheta, -2.0, 1e-12);
 }

@@ -130,6 +130,8 @@ TEST_CASE(parameters_are_validated_by_name) {
                     "after_switch");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.com_shift = 1.5; })), std::invalid_argument,
                     "com_shift");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.worn_com_shift = -0.1; })), std::invalid_argument,
+                    "worn_com_shift");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_error = 0.0; })), std::invalid_argument,
                     "push_error");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.bias_time = -1.0; })), std::invalid_argument,

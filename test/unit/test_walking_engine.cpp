@@ -281,7 +281,7 @@ TEST_CASE(joints_measured_inside_a_dead_zone_make_the_walk_a_worn_robots) {
   // The measured joints are the commands of 4 cycles ago; worn, each leg joint is also held 2.5° to one side
   // (the side alternating between the joints and with each step, as the load changes): half of a 5° dead zone.
   // Healthy: the lift stays 13 mm and the 2 rad/s turn is planned. Worn: the verdict comes ~0.1 s into the walk,
-  // before the first lift-off, so every step lifts 13 + 7 mm, and the turn is clipped to 1.4 rad/s.
+  // before the first lift-off, so every step lifts 13 + 7 mm, and the turn is clipped to 1.2 rad/s.
   constexpr double kHalfPlay = 2.5 * M_PI / 180.0;
   for (const bool worn : {false, true}) {
     WalkingEngine engine;
@@ -307,7 +307,7 @@ TEST_CASE(joints_measured_inside_a_dead_zone_make_the_walk_a_worn_robots) {
                 worn ? "worn" : "healthy", t.play.error * 180.0 / M_PI, t.play.delay_cycles, first_worn, 1000.0 * apex);
     CHECK_EQ(t.play.worn, worn);
     CHECK_EQ(engine.planner().wornJoints(), worn);
-    CHECK_NEAR(engine.planner().request().vtheta, worn ? 1.4 : 2.0, 1e-12);
+    CHECK_NEAR(engine.planner().request().vtheta, worn ? 1.2 : 2.0, 1e-12);
     CHECK_NEAR(apex, worn ? 0.020 : 0.013, 1e-9);
     if (worn) {
       CHECK_GT(first_worn, 0.2);
