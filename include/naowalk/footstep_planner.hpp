@@ -127,7 +127,7 @@
 // | max_acceleration_theta | rad/s² | 4.0 | the same for vθ                                                    |
 // | combination_exponent | 1    | 1.0     | p of the combined-request limit (speed region below), [1, 16]      |
 // | turning_stance       | –    | true    | turn from the turning separation ("Turning" above); false: from foot_separation |
-// | worn_turn_speed      | rad/s | 1.2    | largest turn request on a robot with worn joints ("Worn joints" above), > 0 |
+// | worn_turn_speed      | rad/s | 1.2    | largest turn request with worn joints ("Worn joints" above), > 0 |
 // | fast_turn_from       | 1    | 0.75    | turn per step / max_step_turn above which a turn is fast ("Turning" above), [0, 0.99] |
 // | turn_step_backward   | m    | 0.065   | the box behind the support foot for a fast step turning max_step_turn (never below max_step_backward), [0, 1] |
 // | turn_double_support_share | 1 | 0.3  | double-support share of a fast turn of max_step_turn per step, [0, 0.99] |

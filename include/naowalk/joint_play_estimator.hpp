@@ -7,9 +7,9 @@
 // robot's settings (20 mm lift, turning from foot_separation) held every field-walk target. The same settings
 // cost a healthy robot speed (a 20 mm lift: 0.303 → 0.273 m/s forward; the narrow turning stance: 1.79 → 1.66
 // rad/s at 2 rad/s). So the engine has to know which robot it drives; on the worn verdict it walks the worn
-// robot's walk (walking_engine.cpp step 2b: lift.worn_extra, planner.worn_turn_speed, location.worn_com_shift). B-Human's JointPlayProvider estimates the same thing from
-// the difference between the measured and the (delayed) requested joint positions while walking; this class
-// does that with its own statistic, below.
+// robot's walk (walking_engine.cpp step 2b: lift.worn_extra, planner.worn_turn_speed, location.worn_com_shift).
+// B-Human's JointPlayProvider estimates the same thing from the difference between the measured and the
+// (delayed) requested joint positions while walking; this class does that with its own statistic, below.
 //
 // What: the joint encoders sit on the link side of the gears, so a joint with play is measured where the load
 // left it inside the dead zone, up to half the play away from where the motor is. For the n = 11 leg joints

@@ -133,7 +133,7 @@ class WalkingEngine {
   /// | zmp.* | | | ZmpReference::Parameters |
   /// | swing.* | | | SwingFootTrajectory::Parameters (engine defaults step_height 0.013 m, travel_share 0.8, rise_share 0.3, see below) |
   /// | lift.* | | | SwingLiftAdaptation::Parameters (the measured lift raises the commanded one) |
-  /// | play.* | | | JointPlayEstimator::Parameters (worn joints: + lift.worn_extra, turns ≤ planner.worn_turn_speed from foot_separation; cycle_time from above) |
+  /// | play.* | | | JointPlayEstimator::Parameters (the worn-joints verdict, engine step 2b; cycle_time from above) |
   /// | kinematics.* | | | LegKinematics::Parameters |
   /// | estimator.* | | | StateEstimator::Parameters (cycle_time is taken from above) |
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |

@@ -80,7 +80,8 @@ class StatusSeqlock {
     w[21] = s.duplicate_packets;
     w[22] = s.falls;
     w[23] = s.not_recoverable_falls;
-    w[24] = w[25] = 0;
+    w[24] = s.joints_worn;
+    w[25] = bits(s.joint_play_error);
   }
   static void unpack(const std::uint64_t* w, ModuleStatus& s) noexcept {
     s.state = static_cast<ModuleState>(w[0]);
@@ -105,6 +106,8 @@ class StatusSeqlock {
     s.duplicate_packets = w[21];
     s.falls = w[22];
     s.not_recoverable_falls = w[23];
+    s.joints_worn = w[24] != 0;
+    s.joint_play_error = real(w[25]);
   }
   std::atomic<std::uint64_t> seq_{0};
   std::array<std::atomic<std::uint64_t>, kWords> words_{};

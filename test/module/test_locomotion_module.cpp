@@ -36,6 +36,7 @@ struct Script {
   std::atomic<double> built_cycle_time{0.0};
   std::atomic<int> builds{0};
   std::atomic<int> resets{0};
+  const Telemetry* telemetry = nullptr;  // what the engine reports (null: none), set before the module runs
 };
 
 JointArray standing() {
@@ -90,7 +91,7 @@ class ScriptedEngine final : public ModuleEngine {
   BalanceMode balanceMode() const noexcept override { return balance_; }
   double cycleTime() const noexcept override { return cycle_; }
   Eigen::Vector3d maxVelocity() const noexcept override { return {0.3, 0.1, 0.5}; }
-  const Telemetry* telemetry() const noexcept override { return nullptr; }
+  const Telemetry* telemetry() const noexcept override { return s_.telemetry; }
 
  private:
   Script& s_;
@@ -342,6 +343,19 @@ TEST_CASE(status_json_has_the_documented_fields) {
   CHECK(j.find("\"odometry\":{\"x\":") != std::string::npos);
   CHECK(j.find("\"joints_worn\":false,\"joint_play_error_deg\":0.00}") != std::string::npos);  // no telemetry
   CHECK_EQ(j.find('\n'), std::string::npos);
+}
+
+TEST_CASE(the_engines_worn_joints_verdict_reaches_the_status) {
+  Telemetry worn;
+  worn.play.worn = true;
+  worn.play.error = 2.29 * M_PI / 180.0;
+  Rig r;
+  r.script.telemetry = &worn;
+  r.runEcho(3);
+  const ModuleStatus s = r.m->status();  // through the status snapshot the cycle publishes
+  CHECK(s.joints_worn);
+  CHECK_NEAR(s.joint_play_error, worn.play.error, 1e-15);
+  CHECK(statusJson(s).find("\"joints_worn\":true,\"joint_play_error_deg\":2.29}") != std::string::npos);
 }
 
 TEST_CASE(cycle_allocates_nothing_in_steady_state) {
