@@ -28,14 +28,18 @@
 // gear is not a delay and stays.
 // Measured on the simulated Nao (every variant of tools/experiments/model-variants.ini; the 8 field-walk targets
 // at 80 % and on the spot; the default, T +30 % and dead-time-6 variants also at 100 %; balance both):
-//   healthy variants (13, with and without the reference play of 1.0–1.4°): error ≤ 1.09° over 0.3–1.5 s of
-//   walking, ≤ 1.36° after 3 s; worn (5°): ≥ 2.07° and ≥ 2.10°. worn_error 1.7° lies between.
+//   healthy variants (13, with and without the reference play of 1.0–1.4°; 141 runs): error ≤ 0.69° in the first
+//   0.5 s of walking, ≤ 1.47° after (dead time 6 cycles, 2 rad/s); worn (5°, 24 runs): 1.88–2.1° and 2.06–2.61°.
+//   worn_error 1.7° lies between; in 10-minute random walks the healthy robot stayed ≤ 0.96°.
 // The verdict: worn once the walk has lasted min_walk_time and error > worn_error; healthy again when error
 // falls below healthy_error (hysteresis, so the walk does not switch back and forth near the threshold).
+// Why 0.1 s: the verdict then comes in the double support before the first lift-off (planner.start_delay
+// 0.25 s), so the first step is already a worn robot's; decided after 0.5 s, the worn robot's first steps at
+// 13 mm put its sideways walk on another cycle, and 2 of 6 such walks fell (seeds 1–3 each way).
 // Only walking cycles count: standing, the error is the static load's, and a robot standing still is not
 // walked by the settings this verdict chooses.
 // Non-finite measured angles skip the cycle (the estimate holds); the commands are the engine's own (finite).
-// Real-time: fixed arrays, no allocation; (max_delay_cycles + 1) · 11 absolute differences per cycle.
+// Real-time: fixed arrays, no allocation; max_delay_cycles · 11 absolute differences per cycle.
 //
 // Parameters (JointPlayEstimator::Parameters; the constructor throws std::invalid_argument naming the field):
 // | name             | unit   | default | meaning                                                           |
