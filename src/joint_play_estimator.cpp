@@ -69,9 +69,11 @@ const JointPlayEstimator::Output& JointPlayEstimator::update(const JointArray& m
   out_.error = best / weight_;
   out_.delay_cycles = best_d;
   out_.walked_time += p_.cycle_time;
-  if (!p_.enabled || p_.assume_worn) out_.worn = p_.enabled;
-  else if (out_.walked_time >= p_.min_walk_time && out_.error > p_.worn_error) out_.worn = true;
-  else if (out_.error < p_.healthy_error) out_.worn = false;
+  // Disabled or assume_worn: the verdict reset() set stays.
+  if (p_.enabled && !p_.assume_worn) {
+    if (out_.walked_time >= p_.min_walk_time && out_.error > p_.worn_error) out_.worn = true;
+    else if (out_.error < p_.healthy_error) out_.worn = false;
+  }
   return out_;
 }
 

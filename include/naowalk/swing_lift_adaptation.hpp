@@ -33,8 +33,8 @@
 // oscillated (0–10 mm, period ~3 s) and it fell walking backward after 7.2 s.
 //
 // Worn joints (JointPlayEstimator): on a robot the estimator finds worn, both legs lift worn_extra more, and the
-// regulation above acts on top (13 + 7 = 20 mm: the lift of tools/robot/worn-joints.ini, which held every
-// field-walk target on the simulated worn robot, where the regulation to 8 mm alone lost turns). The worn share
+// regulation above acts on top (13 + 7 = 20 mm: the lift the worn robot's parameter file used to set, which held
+// every field-walk target on the simulated worn robot, where the regulation to 8 mm alone lost turns). The worn share
 // changes only while no foot swings (Input::single_support false), so the foot being commanded never jumps.
 //
 // Parameters (SwingLiftAdaptation::Parameters; the constructor throws std::invalid_argument naming the field):
@@ -47,8 +47,8 @@
 // | max_extra    | m    | 0.01    | largest extra lift, [0, 0.05]                                     |
 // | worn_extra   | m    | 0.007   | lift added on a robot with worn joints, [0, 0.05]                 |
 // | enabled      | –    | true    | false: the extra lift stays 0                                     |
-// Absolute apexes, not shares of step_height: a robot already given a higher lift (tools/robot/worn-joints.ini,
-// 20 mm) reaches 8 mm and is left alone (aiming at 60 % of 20 mm the adaptation raised it further, and a worn
+// Absolute apexes, not shares of step_height: a robot already given a higher lift (the worn robot's 20 mm)
+// reaches 8 mm and is left alone (aiming at 60 % of 20 mm the adaptation raised it further, and a worn
 // robot's turn fell in one of six runs).
 #pragma once
 
