@@ -94,6 +94,7 @@ FootstepPlanner::FootstepPlanner(const Parameters& p) : p_(p) {
   require(in(p.turn_step_backward, 0.0, 1.0), "turn_step_backward", "in [0, 1] m");
   require(in(p.turn_double_support_share, 0.0, 0.99), "turn_double_support_share", "in [0, 0.99]");
   require(in(p.fast_turn_from, 0.0, 0.99), "fast_turn_from", "in [0, 0.99]");
+  require(p.fast_turn_full > p.fast_turn_from && p.fast_turn_full <= 1.0, "fast_turn_full", "in (fast_turn_from, 1]");
   // cos(θ) > 0 is what keeps the no-crossing rule a simple bound on the lateral distance.
   require(in(p.max_step_turn, 0.0, 1.0), "max_step_turn", "in [0, 1] rad");
   require(in(p.start_delay, 0.0, 10.0), "start_delay", "in [0, 10] s");
@@ -350,7 +351,7 @@ double FootstepPlanner::requiredSeparation(double x, double th) const noexcept {
 double FootstepPlanner::fastTurnShare(double step_turn) const noexcept {
   if (!(p_.max_step_turn > 0.0)) return 0.0;
   const double turn = std::min(1.0, std::fabs(step_turn) / p_.max_step_turn);
-  return std::clamp((turn - p_.fast_turn_from) / (1.0 - p_.fast_turn_from), 0.0, 1.0);
+  return std::clamp((turn - p_.fast_turn_from) / (p_.fast_turn_full - p_.fast_turn_from), 0.0, 1.0);
 }
 
 double FootstepPlanner::doubleSupportShare(double vtheta) const noexcept {

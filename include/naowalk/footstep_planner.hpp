@@ -11,7 +11,7 @@
 //
 // Geometry, all per step and relative to the support foot (paper-notes.md §5 "Nao step box"):
 //   x ∈ [−max_step_backward, max_step_forward], |y| ∈ [min_separation, max_separation], |θ| ≤ max_step_turn;
-//   a step that turns reaches further back, toward turn_step_backward at max_step_turn ("Turning" below).
+//   a step that turns reaches further back, toward turn_step_backward in a fully fast turn ("Turning" below).
 //   * Walk on the spot (= velocity 0): the swing foot lands parallel to the support foot at foot_separation,
 //     i.e. where it lifted once the feet are at the nominal stance.
 //   * Forward: the swing foot lands vx·T ahead of the support foot, so the robot centre advances vx·T per step.
@@ -34,16 +34,17 @@
 //     The turning box: above 1.6 rad/s the centred toe-out step lands further behind the support foot than
 //     max_step_backward (2 rad/s: 0.064 m); clipped there, the plan circled again (radius ≤ 0.03 m, the 0.047 m/s
 //     above). Fast turns: a step that turns more than fast_turn_from (0.75) of max_step_turn — a walk turning
-//     faster than 1.5 rad/s — is fast by the share f = (|θ|/max_step_turn − fast_turn_from)/(1 − fast_turn_from)
-//     ∈ [0, 1], and everything below changes only with f, so that slower turns and straight walks keep their
-//     plan exactly. The box behind the support foot grows with f from max_step_backward to turn_step_backward
-//     (0.065 m) at max_step_turn — never narrower than max_step_backward; the speed box (speedBox) keeps
-//     max_step_backward. A Nao reaches that far back with a foot turned 1 rad out: the simulated one walks it.
+//     faster than 1.5 rad/s — is fast by the share f = (|θ|/max_step_turn − fast_turn_from)/(fast_turn_full −
+//     fast_turn_from) ∈ [0, 1] (clamped; fast_turn_full 1: f = 1 at the box's 2 rad/s), and everything below
+//     changes only with f, so that slower turns and straight walks keep their plan exactly. The box behind the
+//     support foot grows with f from max_step_backward to turn_step_backward (0.065 m) at f = 1 — never
+//     narrower than max_step_backward; the speed box (speedBox) keeps max_step_backward. A Nao reaches that far
+//     back with a foot turned 1 rad out: the simulated one walks it.
 //     Fast turns' double support: at 2 rad/s every stride turned the support sole back by 0.11 rad against
 //     the turn, as the other foot lifted and the body's yaw began while the new support foot still carried
 //     15-30 N of the robot's 52; a longer double support lets it take the weight first. The double-support
 //     share of both steps of a fast turn's stride grows with the f of its toe-out step (2·|vθ|·T) from
-//     double_support_share to turn_double_support_share (0.3) at max_step_turn (2 rad/s).
+//     double_support_share to turn_double_support_share (0.3), reached at fast_turn_full.
 //     At 2 rad/s (balance both), both together: the turn walked 1.66 → 1.80-1.84 rad/s, 0.047 → 0.012-0.019 m/s
 //     off the spot, and no swing sole touched the floor (6 of 210 steps did). The box alone: 1.54-1.56 rad/s,
 //     0.026 m/s; the longer double support alone: 1.82-1.85 rad/s, circling at 0.05 m/s; 0.3 of the step was the
@@ -53,6 +54,14 @@
 //     push threshold raised in fast turns (step_location_controller.hpp, fast_turn_push_error; fastTurn below)
 //     it turns 1.70-1.89 rad/s at 2 rad/s, ≤ 0.016 m/s off the spot, 0 of 32 fell (before the fast-turn rules:
 //     1.57-1.76 rad/s, drifting 0.07 m/s).
+//     fast_turn_full below 1 gives the turns between 1.5 and 2 rad/s the whole double support and box of the box's
+//     fastest turn. With 0.85 (f = 1 from 1.7 rad/s) they walk more of the request (30 s, seeds 1-4 each way;
+//     balance both: 1.7 rad/s 0.87-0.90 → 0.88-0.91, 1.8 0.85-0.88 → 0.91-0.92, 1.9 0.88-0.90 → 0.90-0.94,
+//     1.6 0.91-0.92 → 0.90-0.91; balance full, seeds 1-3: 1.7 0.90-0.92 → 0.90-0.93, 1.8 0.88-0.91 → 0.93-0.94,
+//     1.9 0.92 → 0.94-0.96), but seeded 10-minute random walks with balance both fell in 2 of 32 (seeds 2 and
+//     32, at 194 and 400 s; the second reversing from a turn into 1.7 rad/s the other way), against 0 of 32 with
+//     1; with full none of 32 fell (seeds 1-32; with 1, none of 16). So the default keeps 1 (turns between 1.5
+//     and 2 rad/s walk 0.85-0.92 of the request), and 0.85 is a choice for a robot that turns fast more often.
 //     turning_stance = false turns from foot_separation as before: a robot with worn joints (5° of play) turns
 //     only from there (the simulated one fell turning at 1.6 rad/s from any stance of 0.105 m or wider).
 //   * Worn joints (setWornJoints; the engine's JointPlayEstimator decides): the turn starts from foot_separation
@@ -129,8 +138,9 @@
 // | turning_stance       | –    | true    | turn from the turning separation ("Turning" above); false: from foot_separation |
 // | worn_turn_speed      | rad/s | 1.2    | largest turn request with worn joints ("Worn joints" above), > 0 |
 // | fast_turn_from       | 1    | 0.75    | turn per step / max_step_turn above which a turn is fast ("Turning" above), [0, 0.99] |
-// | turn_step_backward   | m    | 0.065   | the box behind the support foot for a fast step turning max_step_turn (never below max_step_backward), [0, 1] |
-// | turn_double_support_share | 1 | 0.3  | double-support share of a fast turn of max_step_turn per step, [0, 0.99] |
+// | fast_turn_full       | 1    | 1.0     | turn per step / max_step_turn from which a turn is fully fast (f = 1), (fast_turn_from, 1] |
+// | turn_step_backward   | m    | 0.065   | the box behind the support foot for a fully fast step (never below max_step_backward), [0, 1] |
+// | turn_double_support_share | 1 | 0.3  | double-support share of a fully fast turn, [0, 0.99] |
 // Also: min_separation < max_separation, min_separation ≤ foot_separation ≤ max_separation and
 // foot_separation ≥ 2·foot_half_width + foot_clearance (otherwise standing feet would overlap).
 #pragma once
@@ -238,6 +248,7 @@ class FootstepPlanner {
     bool turning_stance = true;           ///< turn from the turning separation (turningSeparation); false: foot_separation
     double worn_turn_speed = 1.2;         ///< rad/s, largest turn request while the joints are worn (setWornJoints)
     double fast_turn_from = 0.75;             ///< share of max_step_turn per step above which a turn is fast ("Turning")
+    double fast_turn_full = 1.0;              ///< share of max_step_turn per step from which a turn is fully fast
     double turn_double_support_share = 0.3;   ///< double_support_share at a turn of max_step_turn per step
     double turn_step_backward = 0.065;        ///< m, max_step_backward for a step turning max_step_turn
   };
@@ -317,7 +328,7 @@ class FootstepPlanner {
   /// Separation of parallel feet while walking `r`: foot_separation, or wider where the turn's toe-out step
   /// about the midpoint of parallel feet at foot_separation would break the lane rule (header, "Turning").
   double turningSeparation(const WalkRequest& r) const noexcept;
-  /// How fast a turn of step_turn per step is: 0 up to fast_turn_from of max_step_turn, 1 at max_step_turn.
+  /// How fast a turn of step_turn per step is: 0 up to fast_turn_from of max_step_turn, 1 from fast_turn_full.
   double fastTurnShare(double step_turn) const noexcept;
   /// double_support_share for a walk turning at vθ: toward turn_double_support_share with the stride's turn.
   double doubleSupportShare(double vtheta) const noexcept;

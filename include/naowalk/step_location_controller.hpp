@@ -90,7 +90,7 @@
 // | com_shift         | –    | 0.5     | share of a sagittal relocation also applied to the commanded CoM (engine), [0, 1] |
 // | worn_com_shift    | –    | 0.0     | com_shift on a robot with worn joints (engine), [0, 1]                 |
 // | push_error        | m    | 0.12    | |e| beyond this counts as a push (Output::push_detected), > 0            |
-// | fast_turn_push_error | m | 0.3     | the same at the box's fastest turn (Input::fast_turn = 1; linear in f), ≥ push_error |
+// | fast_turn_push_error | m | 0.3     | the same in a fully fast turn (Input::fast_turn = 1; linear in f), ≥ push_error |
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
 // | after_switch      | s    | 0.0     | keep acting this long after the switch, [0, 0.2] (0.03 gained nothing on late swing-side pushes) |
 // | bias_time         | s    | 5.0     | time constant of the sagittal measured − commanded CoM offset removed as bias, [0, 60]; 0: off |

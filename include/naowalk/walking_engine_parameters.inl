@@ -28,8 +28,9 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("planner.max_step_forward", p.planner.max_step_forward, "m", "step box: swing foot ahead of support");
   v("planner.max_step_backward", p.planner.max_step_backward, "m", "step box: swing foot behind support");
   v("planner.fast_turn_from", p.planner.fast_turn_from, "-", "turn per step / max_step_turn above which a turn is fast");
-  v("planner.turn_step_backward", p.planner.turn_step_backward, "m", "step box behind support for a fast step turning max_step_turn");
-  v("planner.turn_double_support_share", p.planner.turn_double_support_share, "-", "double_support_share of a fast turn of max_step_turn per step");
+  v("planner.fast_turn_full", p.planner.fast_turn_full, "-", "turn per step / max_step_turn from which a turn is fully fast");
+  v("planner.turn_step_backward", p.planner.turn_step_backward, "m", "step box behind support for a fully fast turn");
+  v("planner.turn_double_support_share", p.planner.turn_double_support_share, "-", "double_support_share of a fully fast turn");
   v("planner.max_step_turn", p.planner.max_step_turn, "rad", "step box: turn per step");
   v("planner.max_acceleration_x", p.planner.max_acceleration_x, "m/s^2", "vx change per step / step_duration (0: none)");
   v("planner.max_acceleration_y", p.planner.max_acceleration_y, "m/s^2", "vy change per step / step_duration (0: none)");
@@ -108,7 +109,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("location.com_shift", p.location.com_shift, "-", "share of a sagittal relocation applied to the commanded CoM");
   v("location.worn_com_shift", p.location.worn_com_shift, "-", "the same while the joints are worn (play.*)");
   v("location.push_error", p.location.push_error, "m", "capture-point error at the switch that counts as a push");
-  v("location.fast_turn_push_error", p.location.fast_turn_push_error, "m", "the same at the box's fastest turn (linear from 1.5 rad/s)");
+  v("location.fast_turn_push_error", p.location.fast_turn_push_error, "m", "the same in a fully fast turn (linear in the fast-turn share)");
   v("location.bias_time", p.location.bias_time, "s", "time constant of the CoM offset removed as bias (0: off)");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");

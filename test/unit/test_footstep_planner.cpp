@@ -96,7 +96,8 @@ void checkPlan(const StepPlan& plan, GeometryStats& stats, const FootstepPlanner
     // turn_double_support_share with the stride's toe-out step (2·|vθ|·T), the box behind toward
     // turn_step_backward with the step's own turn.
     const auto fast = [&box](double turn) {
-      return std::clamp((std::min(1.0, std::fabs(turn) / box.max_step_turn) - box.fast_turn_from) / (1.0 - box.fast_turn_from), 0.0, 1.0);
+      return std::clamp((std::min(1.0, std::fabs(turn) / box.max_step_turn) - box.fast_turn_from) /
+                            (box.fast_turn_full - box.fast_turn_from), 0.0, 1.0);
     };
     const double grow = fast(2.0 * s.speed.theta * box.step_duration);
     CHECK_NEAR(s.double_support,
@@ -934,14 +935,19 @@ TEST_CASE(no_allocation_in_the_cycle_path) {
 }
 
 TEST_CASE(fast_turns_get_more_double_support) {
-  // turn_double_support_share (0.3) from fast_turn_from (0.75 of max_step_turn per step, 1.5 rad/s) up to the
-  // box's 2 rad/s; straight walking and turns up to 1.5 rad/s keep double_support_share (0.05).
+  // turn_double_support_share (0.3) from fast_turn_from (0.75 of max_step_turn per step, 1.5 rad/s) up to
+  // fast_turn_full (the box's 2 rad/s by default; 0.85, 1.7 rad/s, below); straight walking and turns up to
+  // 1.5 rad/s keep double_support_share (0.05).
   struct Case {
-    double vx, vtheta, share;
+    double fast_turn_full, vx, vtheta, share;
   };
-  for (const Case c : {Case{0.2, 0.0, 0.05}, Case{0.0, 1.0, 0.05}, Case{0.0, 1.5, 0.05}, Case{0.0, 1.75, 0.175},
-                       Case{0.0, 2.0, 0.3}, Case{0.0, -2.0, 0.3}}) {
-    FootstepPlanner fp(noRamp());
+  for (const Case c : {Case{1.0, 0.2, 0.0, 0.05}, Case{1.0, 0.0, 1.0, 0.05}, Case{1.0, 0.0, 1.5, 0.05},
+                       Case{1.0, 0.0, 1.75, 0.175}, Case{1.0, 0.0, 2.0, 0.3}, Case{1.0, 0.0, -2.0, 0.3},
+                       Case{0.85, 0.0, 1.5, 0.05}, Case{0.85, 0.0, 1.6, 0.175}, Case{0.85, 0.0, -1.6, 0.175},
+                       Case{0.85, 0.0, 1.7, 0.3}, Case{0.85, 0.0, 1.8, 0.3}, Case{0.85, 0.0, 2.0, 0.3}}) {
+    FootstepPlanner::Parameters p = noRamp();
+    p.fast_turn_full = c.fast_turn_full;
+    FootstepPlanner fp(p);
     fp.reset(0.0, nominalLeft(), nominalRight());
     fp.setRequest(WalkRequest::velocity(c.vx, 0.0, c.vtheta));
     run(fp, 0.0, 2.0);
@@ -978,6 +984,11 @@ TEST_CASE(fast_turns_get_more_double_support) {
   p = FootstepPlanner::Parameters{};
   p.fast_turn_from = -0.1;
   CHECK_THROWS_WITH(FootstepPlanner{p}, std::invalid_argument, "fast_turn_from");
+  p = FootstepPlanner::Parameters{};
+  p.fast_turn_full = p.fast_turn_from;  // must lie above it
+  CHECK_THROWS_WITH(FootstepPlanner{p}, std::invalid_argument, "fast_turn_full");
+  p.fast_turn_full = 1.1;
+  CHECK_THROWS_WITH(FootstepPlanner{p}, std::invalid_argument, "fast_turn_full");
   p = FootstepPlanner::Parameters{};
   p.turn_step_backward = 2.0;
   CHECK_THROWS_WITH(FootstepPlanner{p}, std::invalid_argument, "turn_step_backward");
