@@ -107,6 +107,7 @@ FootstepPlanner::FootstepPlanner(const Parameters& p) : p_(p) {
   require(in(p.max_acceleration_y, 0.0, 100.0), "max_acceleration_y", "in [0, 100] m/s^2");
   require(in(p.max_acceleration_theta, 0.0, 1000.0), "max_acceleration_theta", "in [0, 1000] rad/s^2");
   require(in(p.combination_exponent, 1.0, 16.0), "combination_exponent", "in [1, 16]");
+  require(in(p.combination_forward, 1.0, 4.0), "combination_forward", "in [1, 4]");
   require(in(p.worn_turn_speed, 0.0, 100.0) && p.worn_turn_speed > 0.0, "worn_turn_speed", "in (0, 100] rad/s");
   require(in(p.foot_separation, p.min_separation, p.max_separation), "foot_separation",
           "in [min_separation, max_separation]");
@@ -154,7 +155,8 @@ FootstepPlanner::RequestReport FootstepPlanner::setRequest(const WalkRequest& r)
       a = WalkRequest::velocity(std::clamp(r.vx, -box.backward, box.forward),
                                 std::clamp(r.vy, -box.sideways, box.sideways), std::clamp(r.vtheta, -turn, turn));
       // Combined requests: inside the p-norm ball through the box's maxima on the axes (header comment).
-      const double nx = a.vx / (a.vx >= 0.0 ? box.forward : box.backward), ny = a.vy / box.sideways,
+      const double nx = a.vx / (a.vx >= 0.0 ? p_.combination_forward * box.forward : box.backward),
+                   ny = a.vy / box.sideways,
                    nt = a.vtheta / box.turn;
       const double pe = p_.combination_exponent;
       const auto share = [pe](double n) { return std::isfinite(n) ? std::pow(std::fabs(n), pe) : 0.0; };

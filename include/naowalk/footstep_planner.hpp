@@ -84,9 +84,16 @@
 // Speed region: each component within the step box's speed (speedBox: max_step_forward/T, max_step_backward/T,
 // (max_separation − foot_separation)/(2T), max_step_turn/(2T)), and a combined request within the p-norm ball
 // through those maxima (|vx/vx_max|^p + |vy/vy_max|^p + |vθ/vθ_max|^p ≤ 1, p = combination_exponent; outside it
-// the request is scaled down along its own direction). p = 2 is the ellipsoid rUNSWift's walk clips its requests
-// to; the default p = 1 (the shares of the axes add up to at most 1: 0.16 m/s forward leaves 1.0 rad/s of turn)
-// is what the calibrated simulated Nao walks without falling. Measured (naowalk-sim --scenario random-walk,
+// the request is scaled down along its own direction), where forward vx_max is combination_forward (1.25) times
+// the box's 0.32 m/s: 0.4 m/s. p = 2 is the ellipsoid rUNSWift's walk clips its requests to; the default p = 1
+// (the shares of the axes add up to at most 1: 0.2 m/s forward leaves 1.0 rad/s of turn, or 0.1 m/s sideways)
+// is what the calibrated simulated Nao walks without falling.
+// Why the ball meets the forward axis beyond the box (combination_forward): through the box's own 0.32 m/s
+// the combinations forward 0.2 + turn 1.0 rad/s and forward 0.2 + sideways 0.1 m/s were scaled to 89 %
+// (balance both walked 0.170 m/s + 0.867 rad/s, 0.181 m/s). Through 0.4 m/s they are walked as asked (30 s,
+// seeds 1-3: both 0.178-0.192 m/s + 0.89-0.95 rad/s and 0.194-0.198 + 0.101-0.104 m/s, full 0.192-0.197 +
+// 0.95-0.98 and 0.199-0.200 + 0.103-0.104), and the random walks still hold (600 s, seeds 1-32 with both,
+// 1-16 with full: 0 falls). Forward alone stays clipped by the box; backward combinations keep its 0.2 m/s. Measured (naowalk-sim --scenario random-walk,
 // seeds 1-6, 300 s each, balance full): p = 2 fell in all six runs (after 15-204 s), p = 1.5 in four, p = 1.25
 // and p = 1.1 in two, p = 1 in none. Every fall came in a change of request while walking fast and turning at
 // once, where the support sole slips in yaw (0.12-0.16 rad per step at 0.28 m/s with 1 rad/s; its normal force
@@ -135,6 +142,7 @@
 // | max_acceleration_y   | m/s² | 0.4     | the same for vy                                                    |
 // | max_acceleration_theta | rad/s² | 4.0 | the same for vθ                                                    |
 // | combination_exponent | 1    | 1.0     | p of the combined-request limit (speed region below), [1, 16]      |
+// | combination_forward  | 1    | 1.25    | vx_max of that limit / the box's forward speed (speed region below), [1, 4] |
 // | turning_stance       | –    | true    | turn from the turning separation ("Turning" above); false: from foot_separation |
 // | worn_turn_speed      | rad/s | 1.2    | largest turn request with worn joints ("Worn joints" above), > 0 |
 // | fast_turn_from       | 1    | 0.75    | turn per step / max_step_turn above which a turn is fast ("Turning" above), [0, 0.99] |
@@ -245,6 +253,7 @@ class FootstepPlanner {
     double max_acceleration_y = 0.4;      ///< m/s², change of vy between steps (0: none)
     double max_acceleration_theta = 4.0;  ///< rad/s², change of vθ between steps (0: none)
     double combination_exponent = 1.0;    ///< p of the combined-request limit Σ|v_i/v_i,max|^p ≤ 1, [1, 16]
+    double combination_forward = 1.25;    ///< vx_max of that limit as a multiple of the box's forward speed, [1, 4]
     bool turning_stance = true;           ///< turn from the turning separation (turningSeparation); false: foot_separation
     double worn_turn_speed = 1.2;         ///< rad/s, largest turn request while the joints are worn (setWornJoints)
     double fast_turn_from = 0.75;             ///< share of max_step_turn per step above which a turn is fast ("Turning")

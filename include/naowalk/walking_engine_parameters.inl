@@ -38,6 +38,8 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
     "vtheta change per step / step_duration (0: none)");
   v("planner.combination_exponent", p.planner.combination_exponent, "-",
     "p of the combined-request limit: sum of (abs(v_i) / v_i,max)^p <= 1 (2: ellipsoid)");
+  v("planner.combination_forward", p.planner.combination_forward, "-",
+    "forward speed of the combined-request limit / the box's forward speed");
   v("planner.turning_stance", p.planner.turning_stance, "-",
     "turn from feet wide enough that the turning foot need not be moved out (false: from foot_separation)");
   v("planner.worn_turn_speed", p.planner.worn_turn_speed, "rad/s", "largest turn request while the joints are worn");

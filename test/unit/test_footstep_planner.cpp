@@ -430,35 +430,58 @@ TEST_CASE(request_clipping_is_reported) {
   r = fp.setRequest(WalkRequest::stand());
   CHECK(!r.clipped);
   CHECK(r.applied.mode == WalkRequest::Mode::Stand);
-  // Combined (default p = 1): every axis at its maximum is scaled along its direction until the axes' shares
-  // add up to 1.
+  // Combined (default p = 1, the limit meeting the forward axis at 1.25 × 0.32 = 0.4 m/s): every axis at its
+  // maximum is scaled along its direction until the axes' shares add up to 1 (0.8 + 1 + 1 = 2.8).
   r = fp.setRequest(WalkRequest::velocity(0.32, -0.2, 2.0));
   CHECK(r.clipped);
-  CHECK_NEAR(r.applied.vx, 0.32 / 3.0, 1e-12);
-  CHECK_NEAR(r.applied.vy, -0.2 / 3.0, 1e-12);
-  CHECK_NEAR(r.applied.vtheta, 2.0 / 3.0, 1e-12);
+  CHECK_NEAR(r.applied.vx, 0.32 / 2.8, 1e-12);
+  CHECK_NEAR(r.applied.vy, -0.2 / 2.8, 1e-12);
+  CHECK_NEAR(r.applied.vtheta, 2.0 / 2.8, 1e-12);
   r = fp.setRequest(WalkRequest::velocity(-0.1, 0.05, 1.0));  // 0.5 + 0.25 + 0.5 > 1: scaled by 1/1.25
   CHECK(r.clipped);
   CHECK_NEAR(r.applied.vx, -0.08, 1e-12);
   CHECK_NEAR(r.applied.vy, 0.04, 1e-12);
   CHECK_NEAR(r.applied.vtheta, 0.8, 1e-12);
-  r = fp.setRequest(WalkRequest::velocity(0.16, 0.0, 1.0));  // 0.5 + 0.5: on the limit, as asked
+  r = fp.setRequest(WalkRequest::velocity(0.2, 0.0, 1.0));  // 0.5 + 0.5: on the limit, as asked
   CHECK(!r.clipped);
-  CHECK_EQ(r.applied.vx, 0.16);
+  CHECK_EQ(r.applied.vx, 0.2);
   CHECK_EQ(r.applied.vtheta, 1.0);
+  r = fp.setRequest(WalkRequest::velocity(0.2, 0.1, 0.0));  // 0.5 + 0.5: as asked
+  CHECK(!r.clipped);
+  r = fp.setRequest(WalkRequest::velocity(0.5, 0.0, 0.0));  // forward alone: the box
+  CHECK(r.clipped);
+  CHECK_NEAR(r.applied.vx, 0.32, 1e-12);
+  r = fp.setRequest(WalkRequest::velocity(0.32, 0.0, 1.0));  // 0.8 + 0.5: scaled by 1/1.3
+  CHECK_NEAR(r.applied.vx, 0.32 / 1.3, 1e-12);
+  CHECK_NEAR(r.applied.vtheta, 1.0 / 1.3, 1e-12);
   {
     // p = 2: the ellipsoid through the maxima (rUNSWift's clamp).
     FootstepPlanner::Parameters pe;
     pe.combination_exponent = 2.0;
     FootstepPlanner el(pe);
-    r = el.setRequest(WalkRequest::velocity(0.32, -0.2, 2.0));
-    CHECK_NEAR(r.applied.vx, 0.32 / std::sqrt(3.0), 1e-12);
-    CHECK_NEAR(r.applied.vtheta, 2.0 / std::sqrt(3.0), 1e-12);
+    r = el.setRequest(WalkRequest::velocity(0.32, -0.2, 2.0));  // 0.8² + 1 + 1
+    CHECK_NEAR(r.applied.vx, 0.32 / std::sqrt(2.64), 1e-12);
+    CHECK_NEAR(r.applied.vtheta, 2.0 / std::sqrt(2.64), 1e-12);
     r = el.setRequest(WalkRequest::velocity(-0.1, 0.1, 1.0));  // (0.5² + 0.5² + 0.5²) < 1: as asked
     CHECK(!r.clipped);
     CHECK_EQ(r.applied.vx, -0.1);
     pe.combination_exponent = 0.5;
     CHECK_THROWS_WITH((void)FootstepPlanner{pe}, std::invalid_argument, "combination_exponent");
+  }
+  {
+    // combination_forward 1: the limit through the box's own forward speed (before issue 13's combinations
+    // were walked as asked): forward 0.2 + turn 1.0 is scaled by 1/1.125, to 89 %.
+    FootstepPlanner::Parameters pc;
+    pc.combination_forward = 1.0;
+    FootstepPlanner narrow_region(pc);
+    r = narrow_region.setRequest(WalkRequest::velocity(0.2, 0.0, 1.0));
+    CHECK(r.clipped);
+    CHECK_NEAR(r.applied.vx, 0.2 / 1.125, 1e-12);
+    CHECK_NEAR(r.applied.vtheta, 1.0 / 1.125, 1e-12);
+    for (const double bad : {0.9, 4.5, std::nan("")}) {
+      pc.combination_forward = bad;
+      CHECK_THROWS_WITH((void)FootstepPlanner{pc}, std::invalid_argument, "combination_forward");
+    }
   }
 
   // With a narrow step box the no-crossing rule limits the turn walking forward.
