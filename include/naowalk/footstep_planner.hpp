@@ -87,19 +87,20 @@
 // the request is scaled down along its own direction), where forward vx_max is combination_forward (1.25) times
 // the box's 0.32 m/s: 0.4 m/s. p = 2 is the ellipsoid rUNSWift's walk clips its requests to; the default p = 1
 // (the shares of the axes add up to at most 1: 0.2 m/s forward leaves 1.0 rad/s of turn, or 0.1 m/s sideways)
-// is what the calibrated simulated Nao walks without falling.
+// is what the calibrated simulated Nao walks without falling. Measured with the ball through the box's 0.32 m/s
+// (naowalk-sim --scenario random-walk, seeds 1-6, 300 s each, balance full): p = 2 fell in all six runs (after
+// 15-204 s), p = 1.5 in four, p = 1.25 and p = 1.1 in two, p = 1 in none. Every fall came in a change of request while walking fast and turning at
+// once, where the support sole slips in yaw (0.12-0.16 rad per step at 0.28 m/s with 1 rad/s; its normal force
+// swings between about 30 and 85 N within 50 ms). Every axis alone keeps its whole range. Since the turning
+// stance (below) p = 2 holds the first minute of seeds 1–16 (before: 10, 12, 13 and 14 fell in it), but seed 1
+// still falls at 73 s with p = 2 and holds 600 s with p = 1: the default stays 1.
 // Why the ball meets the forward axis beyond the box (combination_forward): through the box's own 0.32 m/s
 // the combinations forward 0.2 + turn 1.0 rad/s and forward 0.2 + sideways 0.1 m/s were scaled to 89 %
 // (balance both walked 0.170 m/s + 0.867 rad/s, 0.181 m/s). Through 0.4 m/s they are walked as asked (30 s;
 // both, seeds 1-6: 0.178-0.192 m/s + 0.89-0.95 rad/s and 0.194-0.198 + 0.101-0.104 m/s; full, seeds 1-3:
 // 0.192-0.197 + 0.95-0.98 and 0.199-0.200 + 0.103-0.104), and the random walks still hold (600 s, seeds 1-32
-// with both, 1-16 with full: 0 falls). Forward alone stays clipped by the box; backward combinations keep its 0.2 m/s. Measured (naowalk-sim --scenario random-walk,
-// seeds 1-6, 300 s each, balance full): p = 2 fell in all six runs (after 15-204 s), p = 1.5 in four, p = 1.25
-// and p = 1.1 in two, p = 1 in none. Every fall came in a change of request while walking fast and turning at
-// once, where the support sole slips in yaw (0.12-0.16 rad per step at 0.28 m/s with 1 rad/s; its normal force
-// swings between about 30 and 85 N within 50 ms). Every axis alone keeps its whole range. Since the turning
-// stance (below) p = 2 holds the first minute of seeds 1–16 (before: 10, 12, 13 and 14 fell in it), but seed 1
-// still falls at 73 s with p = 2 and holds 600 s with p = 1: the default stays 1.
+// with both, 1-16 with full: 0 falls). Forward alone stays clipped by the box; backward combinations keep its
+// 0.2 m/s.
 //
 // Acceleration limits: each step walks `speed`, the previous step's speed moved toward the request by at
 // most max_acceleration·step_duration per component (standing counts as speed 0). Standing → 0.3 m/s takes
