@@ -38,6 +38,9 @@ Eigen::Vector3d plannerMaxima(const FootstepPlanner::Parameters& p) {
   return {b.forward, b.sideways, b.turn};
 }
 
+/// The joint play error as the status and the journal report it.
+double degrees(double rad) { return rad * 180.0 / M_PI; }
+
 }  // namespace
 
 WalkingEngineAdapter::WalkingEngineAdapter(const WalkingEngine::Parameters& p)
@@ -84,7 +87,7 @@ std::string statusJson(const ModuleStatus& s) {
                 s.last_cycle_time * 1e6, s.max_cycle_time * 1e6, s.measured_period * 1e3,
                 s.engine_cycle_time * 1e3, s.period_mismatch ? "true" : "false", balanceModeName(s.balance),
                 s.odometry.x, s.odometry.y, s.odometry.theta, s.joints_worn ? "true" : "false",
-                s.joint_play_error * 180.0 / M_PI);
+                degrees(s.joint_play_error));
   return buf;
 }
 
@@ -243,14 +246,15 @@ void LocomotionModule::Impl::serviceLoop() {
     mismatch_reported = s.period_mismatch;
     if (s.joints_worn != worn_reported) {
       char buf[256];
+      const double error_deg = degrees(s.joint_play_error);
       if (s.joints_worn)
         std::snprintf(buf, sizeof(buf),
                       "leg joints look worn: they stay %.1f deg from the commands on average; walking with more "
                       "swing lift and slower turns (engine play.*, lift.worn_extra, planner.worn_turn_speed)",
-                      s.joint_play_error * 180.0 / M_PI);
+                      error_deg);
       else
         std::snprintf(buf, sizeof(buf), "leg joints no longer look worn (%.1f deg from the commands); normal walk",
-                      s.joint_play_error * 180.0 / M_PI);
+                      error_deg);
       message(buf);
     }
     worn_reported = s.joints_worn;
