@@ -44,6 +44,9 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
   require(std::isfinite(p.after_switch) && p.after_switch >= 0.0 && p.after_switch <= 0.2, "after_switch",
           "in [0, 0.2] s");
   require(std::isfinite(p.bias_time) && p.bias_time >= 0.0 && p.bias_time <= 60.0, "bias_time", "in [0, 60] s");
+  require(std::isfinite(p.push_lift) && p.push_lift >= 0.0 && p.push_lift <= 0.05, "push_lift", "in [0, 0.05] m");
+  require(std::isfinite(p.push_lift_ratio) && p.push_lift_ratio >= 0.0 && p.push_lift_ratio <= 100.0,
+          "push_lift_ratio", "in [0, 100]");
   omega_ = std::sqrt(p.gravity / p.com_height);
 }
 
@@ -52,6 +55,13 @@ void StepLocationController::reset() noexcept {
   bias_ = 0.0;
   step_begin_ = -1.0;
   push_ = false;
+  sagittal_ = false;
+}
+
+double StepLocationController::lift() const noexcept {
+  // Push lift (header): proportional to the sagittal relocation, so it ramps and holds with it.
+  if (!sagittal_ || !(p_.max_sagittal > 0.0)) return 0.0;
+  return p_.push_lift * std::min(1.0, std::fabs(correction_.x()) / p_.max_sagittal);
 }
 
 StepLocationController::Output StepLocationController::update(const Input& in) noexcept {
@@ -60,6 +70,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
     step_begin_ = in.step_begin;
     correction_.setZero();
     push_ = false;
+    sagittal_ = false;
     out.changed = true;  // the previous step's correction is not this step's
   }
   const bool valid = finite(in.measured_com) && finite(in.measured_velocity) && finite(in.commanded_com) &&
@@ -77,6 +88,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
     out.frozen = true;
     out.correction = correction_;
     out.push_detected = push_;
+    out.lift = lift();
     return out;
   }
   // e = (ξ_measured − ξ_commanded)·e^{ωΔt}: the capture-point gap carried to the exchange (header).
@@ -89,6 +101,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   if (!in.active) {  // measuring only: the target stays where it is
     out.frozen = true;
     out.correction = correction_;
+    out.lift = lift();
     return out;
   }
 
@@ -109,9 +122,14 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
       out.rate_limited = true;
     }
   }
+  // The push lift's direction test is made once, when the sagittal relocation starts, and kept for the step: tested
+  // every cycle it flipped with the error's direction and the swing foot's command jumped by the lift.
+  if (correction_.x() == 0.0 && want.x() != 0.0)
+    sagittal_ = std::fabs(out.error.x()) >= p_.push_lift_ratio * std::fabs(out.error.y());
   out.changed = out.changed || want != correction_;
   correction_ = want;
   out.correction = correction_;
+  out.lift = lift();
   return out;
 }
 

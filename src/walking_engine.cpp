@@ -182,6 +182,7 @@ void WalkingEngine::reset() noexcept {
   lift_.reset();
   play_.reset();
   location_.reset();
+  location_step_ = -1.0;
   calibrator_.reset();
   timing_.setTargetEnergy(calibrator_.target());
   calibrated_step_begin_ = -1.0;
@@ -230,12 +231,18 @@ WalkingEngine::FeetPose WalkingEngine::feetAt(double t) const noexcept {
     const SwingFootTrajectory::Sample s =
         swing_.evaluate(support.relative(from), support.relative(step.swing_target), t - step.swingBegin(),
                         step.nominalSwingDuration(), std::max(0.0, step.t_end - t),
-                        params_.swing.step_height + lift_.extra(step.swingSide()));
+                        params_.swing.step_height + lift_.extra(step.swingSide()) + pushLift(step));
     const Eigen::Vector2d p = support.toParent(s.position.head<2>());
     swing = groundPose(p.x(), p.y(), s.position.z(), support.theta + s.yaw);
   }
   const Eigen::Isometry3d stance = groundPose(support.x, support.y, 0.0, support.theta);
   return step.support == Support::Left ? FeetPose{stance, swing} : FeetPose{swing, stance};
+}
+
+double WalkingEngine::pushLift(const Step& step) const noexcept {
+  // The step location controller's push lift (step_location_controller.hpp) belongs to the step it was computed
+  // in; the feet may be evaluated one cycle into the next.
+  return step.t_begin == location_step_ ? telemetry_.location.lift : 0.0;
 }
 
 double WalkingEngine::modelTargetEnergy() const {
@@ -399,6 +406,7 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
     state_y_.x() += d.y();
   }
   telemetry_.location_target = support.relative(current.swing_target);
+  location_step_ = current.t_begin;
 }
 
 void WalkingEngine::updateOdometry(const EstimatedState& est) noexcept {
@@ -495,7 +503,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
   const bool single = now.support != Support::Double;
   lift_.update({now.t_begin, single && t >= now.swingBegin(), single ? now.swingSide() : Side::Left,
                 telemetry_.swing_height_measured, telemetry_.location.push_detected, telemetry_.play.worn});
-  telemetry_.lift_extra = single ? lift_.extra(now.swingSide()) : 0.0;
+  telemetry_.lift_extra = single ? lift_.extra(now.swingSide()) + pushLift(now) : 0.0;
 
   // 4. ZMP reference p_{k+1} .. p_{k+N} (paper-notes.md §1: the column starts one sample ahead).
   zmp_.fill(planner_.plan(), t, T, N, ref_x_.data(), ref_y_.data());

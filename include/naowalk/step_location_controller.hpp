@@ -54,6 +54,22 @@
 //   0.3 m at 2 rad/s all 32 hold at 1.70-1.89 rad/s (without the gain doubling both falls held too). Slower turns
 //   and straight walking keep push_error (the push envelope is unchanged); a global 0.3 m cost it forward pushes
 //   on the spot 3.67 → 3.38 N·s.
+// * Push lift (push_lift, push_lift_ratio): while a sagittal push moves the swing foot, the foot also rises higher,
+//   by push_lift · |Δu_x| / max_sagittal (Output::lift; the engine adds it to the apex of this swing). A robot
+//   pushed forward or backward pitches with its torso (0.13–0.27 rad in the steps after a 4 N·s forward push on the
+//   spot), so its swing sole, tilted with the leg and carried along by the falling CoM, met the floor before it
+//   reached the moved target: after a 4.1 N·s forward push 0.05 s after an exchange the second recovery step
+//   landed 0.103 m ahead with its apex at 7 mm and the robot fell; with 10 mm more lift the foot rose to 15 mm,
+//   landed 0.118 m ahead and the robot stood (tools/experiments/experiments.md, issue 14). Proportional to the
+//   sagittal relocation, the lift is rate-limited with it (max_rate: 10 mm in 40 ms) and held with it to the
+//   touchdown. Sagittal only: the lift counts if |e_x| ≥ push_lift_ratio · |e_y| when the sagittal relocation
+//   starts, and that verdict is kept for the step (judged every cycle it flipped with the error's direction and the
+//   swing foot's command jumped by the lift). A lateral push loads the swing foot (the robot tips onto it) and lifting it then cost the
+//   envelope walking at 0.2 m/s toward the swing side (ratio 1: 2.86 → 2.74 N·s, 0.00 s phase 3.75 → 3.38); with
+//   ratio 2 no lateral cell lost beyond the bisection's noise. Push detection decides nothing here: the sagittal
+//   relocation itself starts only beyond the deadzone.
+//   Stepping earlier instead (the step shortened by 0.03 or 0.06 s on a detected push, a throw-away build) gained
+//   nothing on the spot (forward 3.67 → 3.69 / 3.33 N·s) and cost walking forward (2.77 → 2.27 N·s).
 // * Frozen after the exchange of the pendulum origin (Δt_switch ≤ −after_switch, default 0): the ZMP reference is
 //   already on the swing foot there; moving it then shifts the reference under a foot that carries the robot.
 // * Gain 0.5 and at most 0.04 m sagittally: the measured CoM includes the torso's rotation, which the compliant
@@ -94,6 +110,8 @@
 // | window            | s    | 0.16    | act only while Δt_switch ≤ window (earlier: Δu held at 0 or its value), [0, 1] |
 // | after_switch      | s    | 0.0     | keep acting this long after the switch, [0, 0.2] (0.03 gained nothing on late swing-side pushes) |
 // | bias_time         | s    | 5.0     | time constant of the sagittal measured − commanded CoM offset removed as bias, [0, 60]; 0: off |
+// | push_lift         | m    | 0.01    | extra apex of the swing foot at a full sagittal relocation (max_sagittal), [0, 0.05]; 0: off |
+// | push_lift_ratio   | –    | 2.0     | the lift counts if |e_x| ≥ push_lift_ratio · |e_y| when the sagittal relocation starts, [0, 100] |
 #pragma once
 
 #include "naowalk/types.hpp"
@@ -130,6 +148,8 @@ class StepLocationController {
     double push_error = 0.12;
     double fast_turn_push_error = 0.3;
     double bias_time = 5.0;
+    double push_lift = 0.01;
+    double push_lift_ratio = 2.0;
   };
 
   struct Input {
@@ -155,6 +175,7 @@ class StepLocationController {
     bool rate_limited = false;
     bool saturated = false;   ///< a max_* bound was applied
     bool push_detected = false;  ///< |e| exceeded push_error in this step (latched until the next step)
+    double lift = 0.0;           ///< m, extra apex of this step's swing foot (push lift, header)
   };
 
   StepLocationController();
@@ -172,12 +193,15 @@ class StepLocationController {
   const Parameters& parameters() const noexcept { return p_; }
 
  private:
+  double lift() const noexcept;
+
   Parameters p_;
   double omega_;
   Eigen::Vector2d correction_ = Eigen::Vector2d::Zero();
   double bias_ = 0.0;  ///< sagittal, along the support foot [m]
   double step_begin_ = -1.0;
   bool push_ = false;
+  bool sagittal_ = false;  ///< the error is sagittal (push lift), held outside the window
 };
 
 }  // namespace naowalk

@@ -104,7 +104,7 @@ struct Telemetry {
   double target_energy = 0.0;       ///< E_t in use [m²/s²]
   bool target_energy_calibrated = false;  ///< E_t measured on this robot's nominal gait
   double swing_height_measured = 0.0;  ///< m, swing sole above the support sole, FK of the measured joints
-  double lift_extra = 0.0;             ///< m, lift added to swing.step_height (SwingLiftAdaptation)
+  double lift_extra = 0.0;             ///< m, lift added to swing.step_height (SwingLiftAdaptation + push lift)
   JointPlayEstimator::Output play;     ///< tracking error of the leg joints and the worn-joints verdict
 };
 
@@ -225,6 +225,7 @@ class WalkingEngine {
   struct FeetPose {
     Eigen::Isometry3d left, right;  // soles in odometry
   };
+  double pushLift(const Step& step) const noexcept;  ///< extra apex of this step's swing (push lift)
   FeetPose feetAt(double t) const noexcept;
   /// Place the torso so that the whole-body CoM lands on `com` (odometry) and solve the legs into `q`.
   /// Step 2 of the cycle: the state estimator fed with the forward kinematics of the measured joints.
@@ -269,6 +270,7 @@ class WalkingEngine {
   WalkRequest last_request_;
   double model_target_energy_ = 0.0;
   double calibrated_step_begin_ = -1.0;  // t_begin of the last step whose exchange energy was recorded
+  double location_step_ = -1.0;  // t_begin of the step telemetry_.location belongs to (pushLift)
   JointArray standing_pose_{};
   JointArray arm_pose_{};
   Eigen::Vector3d upper_body_moment_ = Eigen::Vector3d::Zero();  // Σ m·c of torso, head, arms [kg·m]

@@ -19,11 +19,21 @@
 //
 // Toward the support side on the spot no cell has open loop falling where full survives (the envelope's
 // "full below open" cells, issue 14).
+//
+// The push lift (step_location_controller.hpp: the swing foot of a sagittally relocated step rises up to 10 mm
+// higher) is pinned by cells where full survives only with it, from a scan at 0.1 N·s steps:
+//
+// | condition | direction | phase | full survives | full with push_lift 0 falls | tested |
+// |-----------|-----------|-------|---------------|-----------------------------|--------|
+// | spot      | forward   | 0.05  | to 4.2        | from 4.1                    | 4.15   |
+// | spot      | backward  | 0.05  | to 1.8        | from 1.7                    | 1.75   |
+// | walk_0.2  | forward   | 0.05  | to 2.4 (then 2.7, 2.9, 3.1, 3.5) | from 2.3 (then 2.6, 2.7, 3.1) | 2.35 |
 #include "check.hpp"
 
 #include "calibrated_loop.hpp"
 
 #include <cstdio>
+#include <tuple>
 
 using namespace naowalk;
 using namespace naowalk::sim;
@@ -31,13 +41,13 @@ using namespace naowalk::sim;
 namespace {
 
 
-bool survives(const char* condition, const char* configuration, LoopPush::Direction d, double phase, double J) {
-  EnvelopeOptions o;
+bool survives(const char* condition, const char* configuration, LoopPush::Direction d, double phase, double J,
+              const EnvelopeOptions& o = {}) {
   EnvelopeTask t{parseEnvelopeCondition(condition), configuration, d, phase};
   bool fell_unpushed = false;
   const bool s = survivesPush(calibratedLoop(), t, J, o, &fell_unpushed);
-  std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s: %s\n", condition, configuration, directionName(d), phase, J,
-              fell_unpushed ? "fell before the push" : (s ? "survived" : "fell"));
+  std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s, push lift %.3f m: %s\n", condition, configuration,
+              directionName(d), phase, J, o.engine.location.push_lift, fell_unpushed ? "fell before the push" : (s ? "survived" : "fell"));
   CHECK(!fell_unpushed);
   return s;
 }
@@ -60,6 +70,17 @@ TEST_CASE(walking_forward_at_0_2) {
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Swing, 0.0, 3.6);
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Forward, 0.10, 2.8);
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Backward, 0.15, 1.7);
+}
+
+TEST_CASE(the_push_lift_saves_sagittal_pushes_that_full_without_it_does_not) {
+  EnvelopeOptions without;
+  without.engine.location.push_lift = 0.0;
+  for (auto [condition, d, phase, J] : {std::tuple{"spot", LoopPush::Direction::Forward, 0.05, 4.15},
+                                        std::tuple{"spot", LoopPush::Direction::Backward, 0.05, 1.75},
+                                        std::tuple{"walk_0.2", LoopPush::Direction::Forward, 0.05, 2.35}}) {
+    CHECK(!survives(condition, "full", d, phase, J, without));
+    CHECK(survives(condition, "full", d, phase, J));
+  }
 }
 
 NAOWALK_TEST_MAIN()

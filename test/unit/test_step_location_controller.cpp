@@ -1,7 +1,8 @@
 // StepLocationController: the correction is gain × (capture-point error at the switch − deadzone), lateral
 // outward only, bounded and rate-limited, acting only inside the window before the switch; a new step starts
 // from zero; non-finite input or an inactive cycle holds the correction (a measuring-only cycle still computes the
-// error and the push test); bad parameters are refused by name.
+// error and the push test); a sagittal relocation lifts the swing foot in proportion; bad parameters are refused by
+// name.
 // FootstepPlanner::relocateCurrentStep moves the current target within the step box and re-plans what follows.
 #include "naowalk/footstep_planner.hpp"
 #include "naowalk/step_location_controller.hpp"
@@ -138,6 +139,55 @@ TEST_CASE(parameters_are_validated_by_name) {
                     "bias_time");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.fast_turn_push_error = 0.1; })),
                     std::invalid_argument, "fast_turn_push_error");  // below push_error
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_lift = 0.06; })), std::invalid_argument,
+                    "push_lift");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_lift_ratio = kNaN; })),
+                    std::invalid_argument, "push_lift_ratio");
+}
+
+TEST_CASE(a_sagittal_relocation_lifts_the_swing_foot_in_proportion_and_a_lateral_one_does_not) {
+  StepLocationController c;  // push_lift 0.01 m at max_sagittal 0.04 m, ratio 2, max_rate 1 m/s
+  // A forward push: the lift follows |Δu_x| / max_sagittal, so it ramps with the rate-limited correction.
+  StepLocationController::Output o = c.update(pushed(c, 0.2, 0.0, 0.1));
+  CHECK_NEAR(o.correction.x(), 0.01, 1e-12);
+  CHECK_NEAR(o.lift, 0.0025, 1e-12);
+  for (int k = 0; k < 10; ++k) o = c.update(pushed(c, 0.2, 0.0, 0.1));
+  CHECK_NEAR(o.lift, 0.01, 1e-12);  // saturated at max_sagittal: the whole push_lift
+  // Held to the touchdown once the window has closed (the correction is held too), gone with the next step.
+  CHECK_NEAR(c.update(pushed(c, 0.0, 0.0, -0.02)).lift, 0.01, 1e-12);
+  StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
+  next.step_begin = 1.25;
+  CHECK_EQ(c.update(next).lift, 0.0);
+  // Backward the same.
+  StepLocationController back;
+  for (int k = 0; k < 10; ++k) o = back.update(pushed(back, -0.2, 0.0, 0.1));
+  CHECK_NEAR(o.correction.x(), -0.04, 1e-12);
+  CHECK_NEAR(o.lift, 0.01, 1e-12);
+  // Mostly lateral (|e_x| < 2 |e_y|): the foot moves forward, but does not rise.
+  StepLocationController side;
+  for (int k = 0; k < 10; ++k) o = side.update(pushed(side, 0.2, 0.15, 0.1));
+  CHECK_NEAR(o.correction.x(), 0.04, 1e-12);
+  CHECK_EQ(o.lift, 0.0);
+  // The direction is judged once, when the sagittal relocation starts, and kept for the step (no chattering).
+  StepLocationController turns;
+  o = turns.update(pushed(turns, 0.2, 0.0, 0.1));
+  CHECK_GT(o.lift, 0.0);
+  for (int k = 0; k < 10; ++k) o = turns.update(pushed(turns, 0.2, 0.3, 0.1));
+  CHECK_NEAR(o.lift, 0.01, 1e-12);
+  for (int k = 0; k < 10; ++k) o = side.update(pushed(side, 0.2, 0.0, 0.1));
+  CHECK_EQ(o.lift, 0.0);
+  // Measuring only (not `full`): nothing moves, nothing rises.
+  StepLocationController measuring;
+  StepLocationController::Input m = pushed(measuring, 0.2, 0.0, 0.1);
+  m.active = false;
+  m.measuring = true;
+  CHECK_EQ(measuring.update(m).lift, 0.0);
+  // push_lift 0: off.
+  StepLocationController::Parameters p;
+  p.push_lift = 0.0;
+  StepLocationController off(p);
+  for (int k = 0; k < 10; ++k) o = off.update(pushed(off, 0.2, 0.0, 0.1));
+  CHECK_EQ(o.lift, 0.0);
 }
 
 TEST_CASE(a_lasting_sagittal_com_offset_is_removed_as_bias_and_a_push_is_not) {

@@ -225,7 +225,7 @@ struct TraceRow {
   double feet_spread = 0.0;
   double torso_yaw_cmd = 0.0;                         ///< rad, the engine's commanded torso yaw (odometry frame)
   double swing_height_measured = 0.0;  ///< m, swing sole above the support sole, FK of the measured joints (engine)
-  double lift_extra = 0.0;             ///< m, lift the engine adds to swing.step_height (SwingLiftAdaptation)
+  double lift_extra = 0.0;             ///< m, lift the engine adds to swing.step_height (SwingLiftAdaptation, push lift)
   double play_error = 0.0;             ///< rad, the leg joints' tracking error (JointPlayEstimator)
   bool joints_worn = false;            ///< the engine's worn-joints verdict
   Eigen::Vector2d com_measured = Eigen::Vector2d::Zero();  ///< m, the engine's measured CoM (odometry frame)
@@ -327,7 +327,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& options);
 /// then sole_yaw_l/r (ground-truth sole yaw, unwrapped with torso_yaw: a support sole slipping in yaw shows) and
 /// torso_yaw_cmd (the engine's commanded torso yaw, odometry frame, wrapped to ±π), then swing_height_meas (m, the
 /// swing sole above the support sole from the FK of the measured joints) and lift_extra (m, the lift the engine's
-/// SwingLiftAdaptation adds to swing.step_height), then play_error (rad, the engine's JointPlayEstimator: mean
+/// SwingLiftAdaptation and push lift add to swing.step_height), then play_error (rad, the engine's JointPlayEstimator: mean
 /// |measured − commanded| of the leg joints at the best delay) and joints_worn (0/1, its verdict).
 void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// metrics.json (always: scenario, configuration, fell, fall_time_s, sim_seconds, wall_seconds,
