@@ -56,18 +56,21 @@
 //   on the spot 3.67 → 3.38 N·s.
 // * Push lift (push_lift, push_lift_ratio): while a sagittal push moves the swing foot, the foot also rises higher,
 //   by push_lift · |Δu_x| / max_sagittal (Output::lift; the engine adds it to the apex of this swing). A robot
-//   pushed forward or backward pitches with its torso (0.13–0.27 rad in the steps after a 4 N·s forward push on the
-//   spot), so its swing sole, tilted with the leg and carried along by the falling CoM, met the floor before it
-//   reached the moved target: after a 4.1 N·s forward push 0.05 s after an exchange the second recovery step
-//   landed 0.103 m ahead with its apex at 7 mm and the robot fell; with 10 mm more lift the foot rose to 15 mm,
-//   landed 0.118 m ahead and the robot stood (tools/experiments/experiments.md, issue 14). Proportional to the
-//   sagittal relocation, the lift is rate-limited with it (max_rate: 10 mm in 40 ms) and held with it to the
-//   touchdown. Sagittal only: the lift counts if |e_x| ≥ push_lift_ratio · |e_y| when the sagittal relocation
-//   starts, and that verdict is kept for the step (judged every cycle it flipped with the error's direction and the
-//   swing foot's command jumped by the lift). A lateral push loads the swing foot (the robot tips onto it) and lifting it then cost the
-//   envelope walking at 0.2 m/s toward the swing side (ratio 1: 2.86 → 2.74 N·s, 0.00 s phase 3.75 → 3.38); with
-//   ratio 2 no lateral cell lost beyond the bisection's noise. Push detection decides nothing here: the sagittal
-//   relocation itself starts only beyond the deadzone.
+//   pushed forward or backward pitches with its torso (0.13–0.35 rad in the steps after a 4 N·s forward push on the
+//   spot), so its swing sole, tilted with the leg and carried along by the falling CoM, meets the floor early, short
+//   of the moved target. The same 4.1 N·s forward push 0.05 s after an exchange on the spot, with and without the
+//   lift (tools/sim/scenarios/recovery-step.json at 4.1 N·s): the first recovery step's sole rose 7 → 15 mm, the
+//   second's 25 → 32 mm, and the second landed 0.119 instead of 0.105 m ahead. In the envelope (the engine's own
+//   loop) full survives that push only with the lift (test_push_recovery_regression), and the means rise on the
+//   spot forward 3.67 → 3.75 and backward 1.68 → 1.79 N·s, walking at 0.2 m/s forward 2.77 → 3.05 N·s
+//   (tools/experiments/experiments.md, issue 14). Proportional to the sagittal relocation, the lift is
+//   rate-limited with it (max_rate: 10 mm in 40 ms) and held with it to the touchdown.
+//   Sagittal only: the lift counts if |e_x| ≥ push_lift_ratio · |e_y| when the sagittal relocation starts, and
+//   that verdict is kept for the step. A lateral push loads the swing foot (the robot tips onto it), and lifting
+//   it then costs: with ratio 1 the envelope walking at 0.2 m/s toward the swing side fell from 2.86 to 2.74 N·s
+//   (its 0.00 s cell 3.75 → 3.38); with ratio 2 no lateral cell lost beyond the bisection's noise. Judged every
+//   cycle, the verdict flipped with the error's direction and the foot's command jumped by the lift; kept once
+//   any cycle was sagittal, it cost walking (swing 2.76, support 2.07, forward 2.92 against 2.85, 2.16, 3.05 N·s).
 //   Stepping earlier instead (the step shortened by 0.03 or 0.06 s on a detected push, a throw-away build) gained
 //   nothing on the spot (forward 3.67 → 3.69 / 3.33 N·s) and cost walking forward (2.77 → 2.27 N·s).
 // * Frozen after the exchange of the pendulum origin (Δt_switch ≤ −after_switch, default 0): the ZMP reference is

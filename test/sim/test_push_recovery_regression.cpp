@@ -47,7 +47,8 @@ bool survives(const char* condition, const char* configuration, LoopPush::Direct
   bool fell_unpushed = false;
   const bool s = survivesPush(calibratedLoop(), t, J, o, &fell_unpushed);
   std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s, push lift %.3f m: %s\n", condition, configuration,
-              directionName(d), phase, J, o.engine.location.push_lift, fell_unpushed ? "fell before the push" : (s ? "survived" : "fell"));
+              directionName(d), phase, J, o.engine.location.push_lift,
+              fell_unpushed ? "fell before the push" : (s ? "survived" : "fell"));
   CHECK(!fell_unpushed);
   return s;
 }
