@@ -479,6 +479,7 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
     const FootstepPlanner::RequestReport report = planner_.setRequest(request);
     telemetry_.request_clipped = report.clipped;
     telemetry_.request_rejected = report.rejected;
+    telemetry_.request_applied = report.applied;
     last_request_ = request;
   }
   planner_.update(t, planUntil(t));

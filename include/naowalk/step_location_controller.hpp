@@ -204,7 +204,7 @@ class StepLocationController {
   double bias_ = 0.0;  ///< sagittal, along the support foot [m]
   double step_begin_ = -1.0;
   bool push_ = false;
-  bool sagittal_ = false;  ///< the error is sagittal (push lift), held outside the window
+  bool sagittal_ = false;  ///< push lift: the error was sagittal when the sagittal relocation started (kept for the step)
 };
 
 }  // namespace naowalk

@@ -88,6 +88,7 @@ struct Telemetry {
   bool ik_limited = false;           ///< a joint limit was applied
   double hip_yaw_pitch_residual = 0.0;  ///< rad, from the one-motor HipYawPitch blend
   bool request_clipped = false;      ///< the walk request exceeded the step box
+  WalkRequest request_applied;       ///< the last changed request as the planner applies it (scaled into its speed region)
   bool request_rejected = false;     ///< the walk request was NaN/Inf and ignored
   BalanceMode balance = BalanceMode::Open;
 

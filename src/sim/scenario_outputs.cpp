@@ -178,6 +178,9 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "  \"module_watchdog_holds\": " << r.module_watchdog << ",\n";
   o << "  \"module_final_state\": " << jsonString(r.final_state) << ",\n";
   o << "  \"requests\": " << r.requests << ",\n";
+  o << "  \"applied_request\": {\"vx\": " << jsonNumber(r.applied_request.vx)
+    << ", \"vy\": " << jsonNumber(r.applied_request.vy) << ", \"vtheta\": " << jsonNumber(r.applied_request.vtheta)
+    << "},\n";
   o << "  \"falls\": " << (r.fell ? 1 : 0) << ",\n";
   // Odometry against ground truth (issue 13): the module's pose since t = 0 minus the simulated torso's.
   o << "  \"torso_end\": {\"x\": " << jsonNumber(r.torso_end.x) << ", \"y\": " << jsonNumber(r.torso_end.y)

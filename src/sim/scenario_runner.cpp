@@ -457,6 +457,7 @@ RunResult runScenario(const Scenario& s, const RunOptions& opt) {
       row.torso_yaw_cmd = tel.torso.theta;
       row.swing_height_measured = tel.swing_height_measured;
       row.lift_extra = tel.lift_extra;
+      res.applied_request = tel.request_applied;
       row.play_error = tel.play.error;
       row.joints_worn = tel.play.worn;
       // A new step began: the time to the exchange jumps up (src/design.md step 3; walking only).

@@ -146,6 +146,8 @@ TEST_CASE(trace_csv_columns_and_the_ground_truth_torso_pose) {
   CHECK_EQ(m.get<double>("torso_end.x"), std::stod(jsonText(b.torso.x)));
   CHECK_EQ(m.get<int>("requests"), 1);  // the walk's one move request
   CHECK_EQ(m.get<int>("falls"), 0);
+  CHECK_NEAR(m.get<double>("applied_request.vx"), 0.05, 1e-9);  // inside the speed region: as asked
+  CHECK_EQ(m.get<double>("applied_request.vtheta"), 0.0);
   const Pose2 moved = r.odometry_start.relative(r.odometry_end);
   CHECK(r.has_odometry);
   CHECK_LT(std::fabs(r.odometry_start.x) + std::fabs(r.odometry_start.y), 0.02);  // the engine starts at its origin
@@ -156,6 +158,19 @@ TEST_CASE(trace_csv_columns_and_the_ground_truth_torso_pose) {
   std::printf("odometry %.4f %.4f %.4f -> %.4f %.4f %.4f; error at the end %.4f m\n", r.odometry_start.x,
               r.odometry_start.y, r.odometry_start.theta, r.odometry_end.x, r.odometry_end.y, r.odometry_end.theta,
               m.get<double>("odometry_error_end.distance"));
+}
+
+TEST_CASE(metrics_report_the_request_as_the_planner_applied_it) {
+  // Forward 0.2 with 1.5 rad/s lies outside the p = 1 speed region (0.2 / 0.4 + 1.5 / 2 = 1.25): the planner walks
+  // it scaled by 1 / 1.25, and metrics.json says so (tools/experiments/turning.sh reads it).
+  Scenario s = builtinScenario("walk");
+  s.seconds = 1.0;
+  s.events.front().vx = 0.2;
+  s.events.front().vtheta = 1.5;
+  const auto m = metricsOf(runScenario(s, options()));
+  CHECK_NEAR(m.get<double>("applied_request.vx"), 0.16, 1e-9);
+  CHECK_NEAR(m.get<double>("applied_request.vy"), 0.0, 1e-9);
+  CHECK_NEAR(m.get<double>("applied_request.vtheta"), 1.2, 1e-9);
 }
 
 TEST_CASE(lock_step_reruns_are_bit_identical) {

@@ -2,8 +2,8 @@
 # Turning (issue 13, item 2): the velocity reached while turning, on the spot and walking, measured two ways
 # (metrics.json "velocity": the feet's midpoint once per stride, what the speed sweep reports; "torso_velocity":
 # the torso's robot-frame velocity), and the odometry after one full turn on the spot. Each request walked 30 s
-# from standing with both controllers (the planner scales a combination into its p = 1 speed region first, forward
-# counted against 0.4 m/s, planner.combination_forward: the "walked" column). Markdown to stdout.
+# from standing with both controllers (the planner scales a combination into its p = 1 speed region first: the
+# "walked" column, metrics.json "applied_request"). Markdown to stdout.
 #   tools/experiments/turning.sh [build-dir] > results/turning.md      (~1 min on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -18,14 +18,11 @@ echo "| request vx vy vθ | walked | torso vx vy vθ | feet vx vy vθ | vθ rati
 echo "|---|---|---|---|---|"
 for req in "0 0 0.5" "0 0 1.0" "0 0 1.5" "0 0 -1.5" "0 0 2.0" "0 0 -2.0" "0.2 0 1.0" "0.15 0 -1.0" "0.1 0 1.5" "0 0.1 1.0"; do
   walk "$req" 1 1 > /dev/null
-  read -r vx vy vt <<< "$req"
-  walked=$(awk -v a="$vx" -v b="$vy" -v c="$vt" 'function abs(v) { return v < 0 ? -v : v }
-    BEGIN { n = abs(a) / (a < 0 ? 0.2 : 0.4) + abs(b) / 0.2 + abs(c) / 2.0; k = n > 1 ? 1 / n : 1
-            printf "%.3f %.3f %.3f", k * a, k * b, k * c }')
-  read -r tx ty tt fx fy ft < <(python3 -c 'import json, sys
-m = json.load(open(sys.argv[1])); t, f = m["torso_velocity"], m["velocity"]
-print(" ".join("%.3f" % v[k] for v in (t, f) for k in ("vx", "vy", "vtheta")))' "$work/run/metrics.json")
-  ratio=$(awk -v f="$ft" -v w="${walked##* }" 'BEGIN { printf "%.2f", f / w }')
+  read -r ax ay at tx ty tt fx fy ft < <(python3 -c 'import json, sys
+m = json.load(open(sys.argv[1])); a, t, f = m["applied_request"], m["torso_velocity"], m["velocity"]
+print(" ".join("%.3f" % v[k] for v in (a, t, f) for k in ("vx", "vy", "vtheta")))' "$work/run/metrics.json")
+  walked="$ax $ay $at"
+  ratio=$(awk -v f="$ft" -v w="$at" 'BEGIN { printf "%.2f", f / w }')
   echo "| $req | $walked | $tx $ty $tt | $fx $fy $ft | $ratio |"
 done
 echo

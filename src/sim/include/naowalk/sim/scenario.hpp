@@ -299,6 +299,7 @@ struct RunResult {
   std::string final_state;          ///< module state at the end ("" for no module)
   std::uint64_t requests = 0;       ///< walk requests posted to the module: walk-on-spot, move, move-toward, stop
   Pose2 torso_end;                  ///< ground-truth torso pose of the last cycle (TraceRow::torso), also untraced
+  WalkRequest applied_request;      ///< the engine's last request as its planner applied it (Telemetry::request_applied)
   /// The module's odometry (getRobotPosition: the engine's torso pose in its odometry frame, θ wrapped to
   /// (−π, π]) after the warm-up (t = 0) and after the last cycle [m, m, rad]; has_odometry: they were read (an
   /// in-process module, or an external one with a control socket).
@@ -336,7 +337,8 @@ void writeTraceCsv(const RunResult& r, std::ostream& out);
 /// "odometry_end" {x, y, theta} as the module reported them, and "odometry_error_end" {x, y, theta, distance}: the
 /// odometry's displacement since t = 0 (odometry_end in the frame of odometry_start) minus torso_end, θ wrapped
 /// (the three are null without odometry); "requests" (RunResult::requests) and "falls" (ground truth: 0 or 1,
-/// the run ends stop_after_fall after a fall). The velocity reached from 3 s to the end (issue 13, item 2):
+/// the run ends stop_after_fall after a fall); "applied_request" {vx, vy, vtheta}: the last request as the engine's
+/// planner applied it, scaled into its speed region (RunResult::applied_request; zeros for a stand or walk-on-spot). The velocity reached from 3 s to the end (issue 13, item 2):
 /// "velocity" {vx, vy, vtheta, from_s, seconds}, the robot frame's (the feet once per stride, walk_velocity.hpp
 /// strideVelocity; what the speed sweep reports), and "torso_velocity" the ground-truth torso's
 /// (achievedVelocity); null where the run has less than a stride (or two rows) after 3 s.
