@@ -369,6 +369,10 @@ double FootstepPlanner::stepBackward(double step_turn) const noexcept {
 }
 
 Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) const noexcept {
+  return limitStep(swing, rel, p_.max_step_forward, clipped);
+}
+
+Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, double forward, bool* clipped) const noexcept {
   const double sg = sign(swing);
   bool changed = false;
   double x = rel.x, y = sg * rel.y, th = sg * rel.theta;
@@ -384,7 +388,7 @@ Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) co
     return r;
   };
   th = clampTo(th, -p_.max_step_turn, p_.max_step_turn);
-  x = clampTo(x, -stepBackward(th), p_.max_step_forward);
+  x = clampTo(x, -stepBackward(th), forward);
   y = clampTo(y, p_.min_separation, p_.max_separation);
   if (requiredSeparation(x, th) > p_.max_separation) {
     // Even the widest step crosses: reduce the turn. th = 0 is always feasible (validated
@@ -407,7 +411,8 @@ Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) co
   return Pose2{x, sg * y, sg * th};
 }
 
-Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, bool* clipped) noexcept {
+Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, double forward,
+                                           bool* clipped) noexcept {
   if (clipped) *clipped = false;
   if (!std::isfinite(t_now) || !correction.allFinite() || plan_.empty()) return Pose2{};
   const std::size_t i = plan_.indexAt(t_now);
@@ -417,7 +422,8 @@ Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& 
   Pose2 rel = support.relative(s.planned_target);
   rel.x += correction.x();
   rel.y += correction.y();
-  rel = limitStep(s.swingSide(), rel, clipped);
+  rel = limitStep(s.swingSide(), rel, std::isfinite(forward) ? std::max(forward, p_.max_step_forward) : p_.max_step_forward,
+                  clipped);
   s.swing_target = support.compose(rel);
   // Every later step starts from the moved foot: drop them, the next update() plans them again from it.
   plan_.truncate(i + 1);

@@ -44,6 +44,7 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
   require(std::isfinite(p.after_switch) && p.after_switch >= 0.0 && p.after_switch <= 0.2, "after_switch",
           "in [0, 0.2] s");
   require(std::isfinite(p.bias_time) && p.bias_time >= 0.0 && p.bias_time <= 60.0, "bias_time", "in [0, 60] s");
+  require(std::isfinite(p.push_reach) && p.push_reach >= 0.0 && p.push_reach <= 0.2, "push_reach", "in [0, 0.2] m");
   require(std::isfinite(p.push_lift) && p.push_lift >= 0.0 && p.push_lift <= 0.05, "push_lift", "in [0, 0.05] m");
   require(std::isfinite(p.push_lift_ratio) && p.push_lift_ratio >= 0.0 && p.push_lift_ratio <= 100.0,
           "push_lift_ratio", "in [0, 100]");

@@ -73,6 +73,12 @@
 //   any cycle was sagittal, it cost walking (swing 2.76, support 2.07, forward 2.92 against 2.85, 2.16, 3.05 N·s).
 //   Stepping earlier instead (the step shortened by 0.03 or 0.06 s on a detected push, a throw-away build) gained
 //   nothing on the spot (forward 3.67 → 3.69 / 3.33 N·s) and cost walking forward (2.77 → 2.27 N·s).
+// * Push reach (push_reach, engine): once a push is detected in a step, its relocated target may lie up to
+//   push_reach (0.10 m) ahead of the support foot instead of the planning box's max_step_forward (0.08 m). Walking
+//   forward at 0.2 m/s a step lands 0.05 m ahead, so a forward push's 0.04 m relocation met the box's front; with the
+//   reach walking forward pushes rose 3.05 → 3.41 N·s (1.51 × the fixed pose, within 10 % of the spot's 1.67). For
+//   every relocated step (not only pushed ones) it cost the 0.32 m/s forward walk (the speed sweep fell there: fast
+//   undisturbed steps are relocated too, toward the legs' reach). The planned steps and the speed box keep the box.
 // * Frozen after the exchange of the pendulum origin (Δt_switch ≤ −after_switch, default 0): the ZMP reference is
 //   already on the swing foot there; moving it then shifts the reference under a foot that carries the robot.
 // * Gain 0.5 and at most 0.04 m sagittally: the measured CoM includes the torso's rotation, which the compliant
@@ -114,6 +120,7 @@
 // | after_switch      | s    | 0.0     | keep acting this long after the switch, [0, 0.2] (0.03 gained nothing on late swing-side pushes) |
 // | bias_time         | s    | 5.0     | time constant of the sagittal measured − commanded CoM offset removed as bias, [0, 60]; 0: off |
 // | push_lift         | m    | 0.01    | extra apex of the swing foot at a full sagittal relocation (max_sagittal), [0, 0.05]; 0: off |
+// | push_reach        | m    | 0.10    | a step relocated after a detected push reaches this far ahead of the support foot (engine; the planning box's 0.08 m otherwise), [0, 0.2] |
 // | push_lift_ratio   | –    | 2.0     | the lift counts if |e_x| ≥ push_lift_ratio · |e_y| when the sagittal relocation starts, [0, 100] |
 #pragma once
 
@@ -153,6 +160,7 @@ class StepLocationController {
     double bias_time = 5.0;
     double push_lift = 0.01;
     double push_lift_ratio = 2.0;
+    double push_reach = 0.10;
   };
 
   struct Input {

@@ -143,6 +143,8 @@ TEST_CASE(parameters_are_validated_by_name) {
                     "push_lift");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_lift_ratio = kNaN; })),
                     std::invalid_argument, "push_lift_ratio");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_reach = 0.3; })), std::invalid_argument,
+                    "push_reach");
 }
 
 TEST_CASE(a_sagittal_relocation_lifts_the_swing_foot_in_proportion_and_a_lateral_one_does_not) {
@@ -331,6 +333,11 @@ TEST_CASE(planner_relocates_the_current_step_within_the_box_and_replans_after_it
   rel = fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, out * 0.5), &clipped);
   CHECK(clipped);
   CHECK_NEAR(rel.x, fp.parameters().max_step_forward, 1e-12);
+  // A pushed step may reach further (the engine passes location.push_reach); never less than the box, NaN → the box.
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), 0.10, &clipped).x, 0.10, 1e-12);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), 0.02, &clipped).x, 0.08, 1e-12);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), kNaN, &clipped).x, 0.08, 1e-12);
+  rel = fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, out * 0.5), &clipped);
   CHECK_NEAR(std::fabs(rel.y), fp.parameters().max_separation, 1e-12);
   CHECK_EQ(fp.plan()[c].planned_target.x, before.planned_target.x);
   // Non-finite input or standing: nothing changes.
