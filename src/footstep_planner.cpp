@@ -422,8 +422,8 @@ Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& 
   Pose2 rel = support.relative(s.planned_target);
   rel.x += correction.x();
   rel.y += correction.y();
-  rel = limitStep(s.swingSide(), rel, std::isfinite(forward) ? std::max(forward, p_.max_step_forward) : p_.max_step_forward,
-                  clipped);
+  const double front = std::isfinite(forward) ? std::max(forward, p_.max_step_forward) : p_.max_step_forward;
+  rel = limitStep(s.swingSide(), rel, front, clipped);
   s.swing_target = support.compose(rel);
   // Every later step starts from the moved foot: drop them, the next update() plans them again from it.
   plan_.truncate(i + 1);

@@ -396,8 +396,10 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
   telemetry_.location = location_.update(in);
   if (single && telemetry_.location.changed) {
     const Pose2 before = support.relative(current.swing_target);
-    // A pushed step may reach push_reach ahead of the support foot, beyond the planning box (step_location_controller.hpp).
-    const double reach = telemetry_.location.push_detected ? params_.location.push_reach : params_.planner.max_step_forward;
+    // A pushed step may reach push_reach ahead of the support foot, beyond the planning box
+    // (step_location_controller.hpp).
+    const double reach =
+        telemetry_.location.push_detected ? params_.location.push_reach : params_.planner.max_step_forward;
     const Pose2 after = planner_.relocateCurrentStep(t, telemetry_.location.correction, reach, nullptr);
     planner_.update(t, planUntil(t));
     // The commanded CoM moves with the foot along the support foot's x by com_shift of the relocation (worn
