@@ -25,6 +25,11 @@ if(NAOWALK_SANITIZE)
   # boost::property_tree's stream_translator; with -Werror they would break the sanitizer build.
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
+  # Line tables only (-g1), compressed (-gz): a report still names file:line, inlined frames included, and the
+  # ~60 test executables, each linking the simulator statically, stay small. With full -g the build took
+  # 4.2 GB, ~100 MB per executable, and filled a CI machine's disk.
+  add_compile_options(-g1 -gz)
+  add_link_options(-gz)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -3,8 +3,8 @@
 #   tools/sanitize-tests.sh [ctest arguments...]      e.g. tools/sanitize-tests.sh -L unit
 # Configures build-asan (override with NAOWALK_ASAN_BUILD_DIR) with -DNAOWALK_SANITIZE=ON, builds everything
 # and runs ctest. Any sanitizer report aborts the test that triggered it (-fno-sanitize-recover=all plus the
-# options below), so ctest fails. RelWithDebInfo rather than Debug: -O2 keeps the sim tests within budget and
-# still gives file:line in every report.
+# options below), so ctest fails. RelWithDebInfo rather than Debug: -O2 keeps the sim tests within budget, and the
+# line tables (NAOWALK_SANITIZE builds with -g1 -gz, CMakeLists.txt) still give file:line in every report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${NAOWALK_ASAN_BUILD_DIR:-build-asan}
