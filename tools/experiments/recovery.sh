@@ -1,19 +1,28 @@
 #!/usr/bin/env bash
-# recovery.sh [build-dir] [envelope.json] [phases] — issue 14, item 4: how long the regular pace and the walking
-# velocity take to come back after a push of 80 % of the full controller's own limit.
+# recovery.sh [build-dir] [envelope.json] [phases] [seeds] — issue 14, item 4: how long the regular pace and the
+# walking velocity take to come back after a push of 80 % of the full controller's own limit.
 #
 # For each condition of the envelope (spot: walking on the spot, pushed after the first exchange from 2.5 s;
 # walk_0.2: forward at 0.2 m/s, pushed after the first exchange from 4 s), each direction and each phase (default
-# 0.10 s; "all" = the envelope's five), one scenario run of `full` with a 0.1 s push at the torso CoM height of
+# 0.10 s; "all" = the envelope's five), scenario runs of `full` with a 0.1 s push at the torso CoM height of
 # 0.8 × that cell's limit in envelope.json (default tools/experiments/results/envelope.json), through the module
-# as a user runs it. Prints a Markdown table of pace_recovery_time_s and velocity_recovery_time_s (metrics.json;
-# "–" where there is none, "fell" after a fall). Needs python3. ~2 s of CPU per run.
+# as a user runs it, once per sensor-noise seed 1 … seeds (default 5; the scenarios' default seed is 1).
+# Why several seeds: the pace counts as regular when three steps keep their duration and their sway stays within
+# 20 % of the sway before the push, and the undisturbed gait's own sway varies by up to ±20 % from cycle to
+# cycle, so one run's time jumps by a gait cycle (0.5 s) with the noise (spot, support side: 1.52 s with seed 1,
+# 0.70–0.77 s with seeds 2–8). Prints a Markdown table per cell: the median and the range over the seeds of
+# pace_recovery_time_s and velocity_recovery_time_s, "median [shortest, longest]" (metrics.json; "–" where there is
+# none, "fell" after a fall; both count as longer than any time), and in how many seeds the cell's target holds (on
+# the spot the pace within 1.0 s, walking the velocity within 1.5 s); then the totals. Needs python3. ~2 s of CPU
+# per run.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-"$repo/build"}
 envelope=${2:-"$repo/tools/experiments/results/envelope.json"}
 phases=${3:-0.10}
 [ "$phases" = all ] && phases="0.00 0.05 0.10 0.15 0.20"
+seeds=${4:-5}
+[[ "$seeds" =~ ^[1-9][0-9]*$ ]] || { echo "recovery.sh: seeds must be a positive whole number, not '$seeds'" >&2; exit 2; }
 sim=$build/tools/sim/naowalk-sim
 [ -x "$sim" ] || { echo "recovery.sh: $sim not built (cmake --build $build --target naowalk-sim)" >&2; exit 1; }
 work=$(mktemp -d "${TMPDIR:-/tmp}/naowalk-recovery.XXXXXX")
@@ -36,19 +45,42 @@ for cond, start, walk in (("spot", 2.5, {"action": "walk-on-spot"}),
             json.dump(scenario, open("%s/%s_%s_%s.json" % (work, cond, direction, phase), "w"))
 PY
 
-ls "$work"/*.json | xargs -P"$(nproc)" -I{} sh -c 'f={}; "$0" --scenario "$f" --out "${f%.json}" --no-figures >/dev/null 2>&1' "$sim"
+for f in "$work"/*.json; do
+  for seed in $(seq 1 "$seeds"); do echo "$f $seed"; done
+done | xargs -P"$(nproc)" -L1 sh -c '"$0" --scenario "$1" --seed "$2" --out "${1%.json}/seed$2" --no-figures >/dev/null 2>&1' "$sim"
 
-echo "| condition | direction | phase s | impulse N·s | pace_recovery_time_s | velocity_recovery_time_s |"
-echo "|---|---|---|---|---|---|"
-python3 - "$work" <<'PY'
-import glob, json, os, sys
-dash = lambda v: "–" if v is None else "%.2f" % v
+echo "| condition | direction | phase s | impulse N·s | pace_recovery_time_s median [range] | velocity_recovery_time_s median [range] | target met (seeds) |"
+echo "|---|---|---|---|---|---|---|"
+python3 - "$work" "$seeds" <<'PY'
+import glob, json, math, os, sys
+work, seeds = sys.argv[1], int(sys.argv[2])
 order = ["spot", "walk_0.2", "support", "swing", "forward", "backward"]
-cells = [(os.path.basename(f)[:-5].rsplit("_", 2), f) for f in glob.glob(sys.argv[1] + "/*.json")]
+target = {"spot": ("pace_recovery_time_s", 1.0), "walk_0.2": ("velocity_recovery_time_s", 1.5)}
+
+def text(v):
+    return "fell" if v == "fell" else "–" if v is None else "%.2f" % v
+
+def key(v):  # longer than any time: none ("–"), and after it a fall
+    return (math.inf, v == "fell") if v in (None, "fell") else (v, False)
+
+def summary(values):  # median [shortest, longest]
+    s = sorted(values, key=key)
+    median = s[(len(s) - 1) // 2]
+    return text(median) if s[0] == s[-1] else "%s [%s, %s]" % (text(median), text(s[0]), text(s[-1]))
+
+cells = [(os.path.basename(f)[:-5].rsplit("_", 2), f) for f in glob.glob(work + "/*.json")]
+totals = [0, 0, 0]  # cells, runs with the target met, falls
 for (cond, direction, phase), f in sorted(cells, key=lambda c: (order.index(c[0][0]), order.index(c[0][1]), c[0][2])):
     impulse = json.load(open(f))["pushes"][0]["impulse"]
-    m = json.load(open(f[:-5] + "/metrics.json"))
-    pace, velocity = ("fell", "fell") if m["fell"] else (dash(m.get("pace_recovery_time_s")),
-                                                          dash(m.get("velocity_recovery_time_s")))
-    print("| %s | %s | %s | %.2f | %s | %s |" % (cond, direction, phase, impulse, pace, velocity))
+    runs = [json.load(open("%s/seed%d/metrics.json" % (f[:-5], k))) for k in range(1, seeds + 1)]
+    get = lambda m, name: "fell" if m["fell"] else m.get(name)
+    pace = [get(m, "pace_recovery_time_s") for m in runs]
+    velocity = [get(m, "velocity_recovery_time_s") for m in runs]
+    name, limit = target[cond]
+    met = sum(1 for m in runs if key(get(m, name)) <= (limit, False))
+    totals = [totals[0] + 1, totals[1] + met, totals[2] + sum(1 for m in runs if m["fell"])]
+    print("| %s | %s | %s | %.2f | %s | %s | %d / %d |" % (cond, direction, phase, impulse, summary(pace),
+                                                           summary(velocity), met, seeds))
+print("\n%d cells × %d seeds: the target met in %d of %d runs, %d falls." %
+      (totals[0], seeds, totals[1], totals[0] * seeds, totals[2]))
 PY
