@@ -8,7 +8,8 @@
 # tools/experiments/model-variants.ini), each a sweep on all cores, copies the metrics and the figures next to
 # the document (tools/experiments/results/, tools/experiments/figures/), and renders the frame sheets and videos
 # (film.sh, ~1 min), the field walk's tables (field-walk-ablation.sh, field-walk-variants.sh, swing-clearance.sh, turning.sh)
-# and the recovery times after pushes at 80 % of the envelope (recovery.sh, five phases). About 16 min on 2 cores.
+# and the recovery times after pushes at 80 % of the envelope (recovery.sh, five phases × five noise seeds, ~1 min).
+# About 17 min on 2 cores.
 # Across machines: run the sweeps with --shard K/N and merge them (README "Sweeps on many machines").
 set -euo pipefail
 cd "$(dirname "$0")/../.."
