@@ -57,6 +57,8 @@ StepTimingController::StepTimingController(const Parameters& p) : params_(p) {
   require(finite(p.ratio_clamp) && p.ratio_clamp > 0.0 && p.ratio_clamp <= 0.1, "ratio_clamp",
           "in (0, 0.1]");
   require(finite(p.min_step) && p.min_step > 0.0, "min_step", "finite and > 0 m");
+  require(finite(p.max_delay_travel) && p.max_delay_travel >= 0.0 && p.max_delay_travel <= 1.0,
+          "max_delay_travel", "in [0, 1] m");
   require(finite(p.touchdown_window) && p.touchdown_window >= 0.0 && p.touchdown_window <= 1.0,
           "touchdown_window", "in [0, 1] s");
   k_ = std::sqrt(p.gravity / p.com_height);
@@ -182,7 +184,7 @@ StepTimingDecision StepTimingController::update(const StepTimingInput& in) const
     want = DelayReason::HalfwayRule;  // exchange due, CoM not yet 45 % of the way
   }
   if (want != DelayReason::None) {
-    if (in.delay_applied + T > params_.max_total_delay + 1e-9) {
+    if (in.delay_applied + T > delayCap(in.forward_speed) + 1e-9) {
       d.reason = DelayReason::CapReached;
     } else {
       d.reason = want;
@@ -190,6 +192,13 @@ StepTimingDecision StepTimingController::update(const StepTimingInput& in) const
     }
   }
   return d;
+}
+
+double StepTimingController::delayCap(double forward_speed) const noexcept {
+  const double v = finite(forward_speed) ? std::fabs(forward_speed) : 0.0;
+  if (params_.max_delay_travel > 0.0 && v * params_.max_total_delay > params_.max_delay_travel)
+    return params_.max_delay_travel / v;
+  return params_.max_total_delay;
 }
 
 // ---- TargetEnergyCalibrator ----

@@ -345,6 +345,7 @@ void WalkingEngine::timeExchange(const Step& current, double t) noexcept {
   in.delay_applied = current.stretch;
   in.cycle_time = params_.cycle_time;
   in.swing_foot_loaded = e.contact[index(other(in.support))];
+  in.forward_speed = current.speed.x;  // the delay cap while walking (step_timing_controller.hpp)
   StepTimingDecision d = timing_.update(in);
 
   // Online calibration of E_t on the first nominal exchanges; the rule stays silent until it is done.

@@ -17,8 +17,18 @@
 //   1. if Δt_sch < Δt_smin: delay the exchange by one control cycle            (reason EdgeBound)
 //   2. else, if the exchange is due this cycle (Δt_sch ≤ T) and the CoM has covered less than 45 % of
 //      the distance to the next pendulum origin (ŷ < 0.45 Ŝ): delay one cycle  (reason HalfwayRule)
-//   3. a requested delay that would take the total delay of this step beyond max_total_delay is refused
-//      and the step goes                                                      (reason CapReached)
+//   3. a requested delay that would take the total delay of this step beyond its cap is refused and the step
+//      goes                                                                   (reason CapReached)
+//      The cap is max_total_delay, and while walking forward or backward at most max_delay_travel / |v_x|
+//      (not in the paper; delayCap). The rule is lateral, and while it holds the exchange the sagittal walk goes
+//      on over the support foot: walking at 0.2 m/s, pushed toward the support side, the simulated Nao caught
+//      the push on that foot and the rule held the step for the 0.5 s the cap allowed; the commanded CoM walked
+//      on (the preview expects the step every cycle, so it never brakes), the CoM ended 0.15 m ahead of the
+//      support ankle, the torso pitched 0.2 rad forward and the robot fell forward after it had absorbed the
+//      lateral push. 0.04 m of travel (0.2 s at 0.2 m/s) raised the walking push limit toward the support side
+//      2.11 → 2.39 N·s (mean over the phases 0–0.2 s; a flat 0.3 s cap: 2.17, 0.1 s: 2.18) with the other
+//      directions within the bisection's noise. On the spot (v_x = 0) the cap stays max_total_delay: the rule
+//      on the ideal LIPM (test_lateral_push_lipm) and the paper's push-walk-on-spot need its long delays.
 //   0. (before 1 and 2; not in the paper) no delay once the swing foot is already loaded within
 //      touchdown_window of the scheduled exchange (`touchdown`): the robot has put weight on it, the pivot
 //      is no longer the support sole the rule assumes, and holding the exchange only keeps the ZMP
@@ -54,12 +64,13 @@
 // | halfway_fraction | –     | 0.45    | share of the distance to the next origin the CoM must have covered   |
 // | touchdown_window | s     | 0.10    | a loaded swing foot this close to the exchange stops delays (0: off) |
 // | max_total_delay  | s     | 0.50    | cap on the delays added to one step; afterwards the step goes        |
+// | max_delay_travel | m     | 0.04    | walking, the cap is at most this / |forward_speed| (0: no such cap)   |
 // | ratio_clamp      | –     | 1e-6    | atanh argument is clamped to ±(1 − ratio_clamp)                       |
 // | min_step         | m     | 0.005   | smallest Ŝ accepted; below it the input is flagged invalid           |
 //
 // Constraints checked by the constructor (std::invalid_argument names the parameter and the limit):
 // com_height, gravity > 0; target_energy finite; outer_edge ∈ [0, 0.2]; halfway_fraction ∈ [0, 1];
-// max_total_delay ∈ [0, 5]; ratio_clamp ∈ (0, 0.1]; min_step > 0.
+// max_total_delay ∈ [0, 5]; max_delay_travel ∈ [0, 1]; ratio_clamp ∈ (0, 0.1]; min_step > 0.
 #pragma once
 
 #include <naowalk/types.hpp>
@@ -101,6 +112,7 @@ struct StepTimingInput {
   double delay_applied = 0.0;      ///< s, total delay already added to this step
   double cycle_time = 0.01;        ///< T [s]
   bool swing_foot_loaded = false;  ///< the swing foot's FSRs report contact (StateEstimator hysteresis)
+  double forward_speed = 0.0;      ///< m/s, the step's commanded sagittal speed (the delay cap; 0 on the spot)
 };
 
 /// Output of one cycle (also the telemetry of the rule).
@@ -132,6 +144,7 @@ class StepTimingController {
     double outer_edge = 0.050;
     double halfway_fraction = 0.45;
     double max_total_delay = 0.50;
+    double max_delay_travel = 0.04;
     double ratio_clamp = 1e-6;
     double min_step = 0.005;
     double touchdown_window = 0.10;
@@ -145,6 +158,11 @@ class StepTimingController {
 
   /// One cycle of the rule. Pure (no state), bounded work, no allocation, never NaN.
   StepTimingDecision update(const StepTimingInput& in) const noexcept;
+
+  /// The most delay one step may get at this sagittal speed [s]: max_total_delay, and while walking
+  /// (|forward_speed| > 0, max_delay_travel > 0) at most max_delay_travel / |forward_speed|. A non-finite speed
+  /// counts as 0.
+  double delayCap(double forward_speed) const noexcept;
 
   /// Eqs. 12–15 for one pivot in the normalised frame (y, ẏ relative to the pivot, S to the next
   /// origin, all along the axis toward the next foot). Every domain case gives a finite result.

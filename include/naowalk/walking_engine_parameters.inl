@@ -89,6 +89,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("timing.outer_edge", p.timing.outer_edge, "m", "pivot of the minimum exchange time (outer sole edge)");
   v("timing.halfway_fraction", p.timing.halfway_fraction, "-", "share of the way to the next foot before exchange");
   v("timing.max_total_delay", p.timing.max_total_delay, "s", "cap on the delays added to one step");
+  v("timing.max_delay_travel", p.timing.max_delay_travel, "m", "walking, the delay cap is at most this / the step's forward speed (0: none)");
   v("timing.touchdown_window", p.timing.touchdown_window, "s", "no delay once the swing foot is loaded this close to the exchange (0: off)");
   v("calibration.skip_exchanges", p.calibration.skip_exchanges, "-", "start-up exchanges ignored when measuring E_t");
   v("calibration.exchanges", p.calibration.exchanges, "-", "exchanges measured for E_t");

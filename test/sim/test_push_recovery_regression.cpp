@@ -28,6 +28,15 @@
 // | spot      | forward   | 0.05  | to 4.2        | from 4.1                    | 4.15   |
 // | spot      | backward  | 0.05  | to 1.8        | from 1.7                    | 1.75   |
 // | walk_0.2  | forward   | 0.05  | to 2.4 (then 2.7, 2.9, 3.1, 3.5) | from 2.3 (then 2.6, 2.7, 3.1) | 2.35 |
+//
+// The walking delay cap (step_timing_controller.hpp: while walking, the step-timing rule delays a step by at most
+// timing.max_delay_travel / |v_x|) likewise, from a scan at 0.1 N·s steps (full against full with the cap off,
+// max_delay_travel 0, i.e. 0.5 s of delay at any speed):
+//
+// | condition | direction | phase | full survives | full with max_delay_travel 0 falls | tested |
+// |-----------|-----------|-------|---------------|------------------------------------|--------|
+// | walk_0.2  | support   | 0.10  | to 2.1        | from 1.8                           | 1.95   |
+// | walk_0.2  | support   | 0.15  | to 2.3 (2.5)  | from 2.1                           | 2.2    |
 #include "check.hpp"
 
 #include "calibrated_loop.hpp"
@@ -46,8 +55,8 @@ bool survives(const char* condition, const char* configuration, LoopPush::Direct
   EnvelopeTask t{parseEnvelopeCondition(condition), configuration, d, phase};
   bool fell_unpushed = false;
   const bool s = survivesPush(calibratedLoop(), t, J, o, &fell_unpushed);
-  std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s, push lift %.3f m: %s\n", condition, configuration,
-              directionName(d), phase, J, o.engine.location.push_lift,
+  std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s, push lift %.3f m, delay travel %.3f m: %s\n", condition,
+              configuration, directionName(d), phase, J, o.engine.location.push_lift, o.engine.timing.max_delay_travel,
               fell_unpushed ? "fell before the push" : (s ? "survived" : "fell"));
   CHECK(!fell_unpushed);
   return s;
@@ -81,6 +90,15 @@ TEST_CASE(the_push_lift_saves_sagittal_pushes_that_full_without_it_does_not) {
                                         std::tuple{"walk_0.2", LoopPush::Direction::Forward, 0.05, 2.35}}) {
     CHECK(!survives(condition, "full", d, phase, J, without));
     CHECK(survives(condition, "full", d, phase, J));
+  }
+}
+
+TEST_CASE(the_walking_delay_cap_saves_support_side_pushes_that_full_without_it_does_not) {
+  EnvelopeOptions without;
+  without.engine.timing.max_delay_travel = 0.0;
+  for (auto [phase, J] : {std::tuple{0.10, 1.95}, std::tuple{0.15, 2.2}}) {
+    CHECK(!survives("walk_0.2", "full", LoopPush::Direction::Support, phase, J, without));
+    CHECK(survives("walk_0.2", "full", LoopPush::Direction::Support, phase, J));
   }
 }
 

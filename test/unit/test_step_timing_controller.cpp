@@ -16,6 +16,7 @@ namespace {
 constexpr double kH = 0.255;
 const double kK = std::sqrt(kGravity / kH);
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // RK4 integration of ÿ = k² y (pivot at the origin) for `duration` seconds in n steps.
 void integrate(double& y, double& v, double duration, int n) {
@@ -272,6 +273,32 @@ TEST_CASE(halfway_rule_and_cap) {
   CHECK_EQ(d.delay, 0.0);
 }
 
+TEST_CASE(walking_caps_the_delay_by_the_sagittal_travel) {
+  StepTimingController c;  // max_total_delay 0.5 s, max_delay_travel 0.04 m
+  CHECK_EQ(c.delayCap(0.0), 0.5);
+  CHECK_NEAR(c.delayCap(0.2), 0.2, 1e-12);   // 0.04 m at 0.2 m/s
+  CHECK_NEAR(c.delayCap(-0.2), 0.2, 1e-12);  // backward the same
+  CHECK_EQ(c.delayCap(0.05), 0.5);           // 0.8 s of travel: max_total_delay still caps
+  CHECK_EQ(c.delayCap(kNaN), 0.5);
+  CHECK_EQ(c.delayCap(kInf), 0.5);
+  // Walking at 0.2 m/s the 45 % rule delays up to 0.2 s of this step, then the step goes.
+  StepTimingInput in = rightSupport(0.040, 0.3, 0.01);
+  in.forward_speed = 0.2;
+  in.delay_applied = 0.19;
+  CHECK(c.update(in).reason == DelayReason::HalfwayRule);
+  in.delay_applied = 0.195;
+  const StepTimingDecision d = c.update(in);
+  CHECK(d.reason == DelayReason::CapReached);
+  CHECK_EQ(d.delay, 0.0);
+  // The same on the spot still delays.
+  in.forward_speed = 0.0;
+  CHECK(c.update(in).reason == DelayReason::HalfwayRule);
+  // max_delay_travel 0: no travel cap.
+  StepTimingController::Parameters p;
+  p.max_delay_travel = 0.0;
+  CHECK_EQ(StepTimingController{p}.delayCap(0.3), 0.5);
+}
+
 TEST_CASE(edge_bound_delays_only_below_the_bound) {
   StepTimingController c;
   const StepTimingDecision probe = c.update(rightSupport(0.045, -0.12, 1.0));
@@ -374,6 +401,11 @@ TEST_CASE(parameter_validation) {
   p = {};
   p.max_total_delay = kNaN;
   CHECK_THROWS_WITH(StepTimingController{p}, std::invalid_argument, "max_total_delay");
+  for (double bad : {kNaN, -0.01, 1.5}) {
+    StepTimingController::Parameters q;
+    q.max_delay_travel = bad;
+    CHECK_THROWS_WITH(StepTimingController{q}, std::invalid_argument, "max_delay_travel");
+  }
   p = {};
   p.target_energy = kNaN;
   CHECK_THROWS_WITH(StepTimingController{p}, std::invalid_argument, "target_energy");
