@@ -64,8 +64,8 @@ TEST_CASE(the_soak_scenario_is_reproducible_and_below_the_envelope) {
                  c = soakScenario(600.0, 6, box());
   CHECK_EQ(a.pushes.size(), b.pushes.size());
   CHECK(a.pushes.size() != c.pushes.size() || a.pushes.front().impulse != c.pushes.front().impulse);
-  // 30–80 % of full's weakest envelope cell per direction (the committed envelope.json; today support 1.63,
-  // swing 2.03, forward 3.16, backward 1.66 N·s).
+  // 30–80 % of full's weakest envelope cell per direction (the committed envelope.json; today support 1.84,
+  // swing 2.06, forward 3.16, backward 1.66 N·s).
   std::map<PushSpec::Direction, double> limit = weakestFullCells();
   CHECK_EQ(limit.size(), 4u);
   std::map<PushSpec::Direction, int> count;
