@@ -68,19 +68,21 @@ def summary(values):  # median [shortest, longest]
     median = s[(len(s) - 1) // 2]
     return text(median) if s[0] == s[-1] else "%s [%s, %s]" % (text(median), text(s[0]), text(s[-1]))
 
+def outcome(m, name):  # a time, None, or "fell"
+    return "fell" if m["fell"] else m.get(name)
+
 cells = [(os.path.basename(f)[:-5].rsplit("_", 2), f) for f in glob.glob(work + "/*.json")]
-totals = [0, 0, 0]  # cells, runs with the target met, falls
+met_runs = falls = 0
 for (cond, direction, phase), f in sorted(cells, key=lambda c: (order.index(c[0][0]), order.index(c[0][1]), c[0][2])):
     impulse = json.load(open(f))["pushes"][0]["impulse"]
     runs = [json.load(open("%s/seed%d/metrics.json" % (f[:-5], k))) for k in range(1, seeds + 1)]
-    get = lambda m, name: "fell" if m["fell"] else m.get(name)
-    pace = [get(m, "pace_recovery_time_s") for m in runs]
-    velocity = [get(m, "velocity_recovery_time_s") for m in runs]
     name, limit = target[cond]
-    met = sum(1 for m in runs if key(get(m, name)) <= (limit, False))
-    totals = [totals[0] + 1, totals[1] + met, totals[2] + sum(1 for m in runs if m["fell"])]
-    print("| %s | %s | %s | %.2f | %s | %s | %d / %d |" % (cond, direction, phase, impulse, summary(pace),
-                                                           summary(velocity), met, seeds))
+    met = sum(1 for m in runs if outcome(m, name) not in (None, "fell") and m[name] <= limit)
+    met_runs += met
+    falls += sum(1 for m in runs if m["fell"])
+    print("| %s | %s | %s | %.2f | %s | %s | %d / %d |" %
+          (cond, direction, phase, impulse, summary([outcome(m, "pace_recovery_time_s") for m in runs]),
+           summary([outcome(m, "velocity_recovery_time_s") for m in runs]), met, seeds))
 print("\n%d cells × %d seeds: the target met in %d of %d runs, %d falls." %
-      (totals[0], seeds, totals[1], totals[0] * seeds, totals[2]))
+      (len(cells), seeds, met_runs, len(cells) * seeds, falls))
 PY
