@@ -55,6 +55,20 @@ std::string jsonString(const std::string& s) {
   return o + "\"";
 }
 
+/// velocityRecoveryTime(RunResult) for one component of the velocity error (walk_velocity.hpp VelocityComponent).
+double componentRecoveryTime(const RunResult& r, VelocityComponent component) {
+  if (r.pushes.empty() || r.fell) return -1.0;
+  const double end = r.pushes.front().time + r.pushes.front().duration;
+  // The request in force at the push's end: the latest event at or before it that sets one (balance changes
+  // leave the request as it is; of two at the same time the later in the list is applied last).
+  const ScenarioEvent* request = nullptr;
+  for (const ScenarioEvent& e : r.scenario.events)
+    if (e.time <= end + 1e-9 && e.action != ScenarioEvent::Action::Balance && (!request || e.time >= request->time))
+      request = &e;
+  if (!request || request->action != ScenarioEvent::Action::Move) return -1.0;
+  return velocityRecoveryTime(r.trace, end, request->vx, request->vy, request->vtheta, component);
+}
+
 }  // namespace
 
 void writeTraceCsv(const RunResult& r, std::ostream& o) {
@@ -109,18 +123,7 @@ void writeTraceCsv(const RunResult& r, std::ostream& o) {
   }
 }
 
-double velocityRecoveryTime(const RunResult& r) {
-  if (r.pushes.empty() || r.fell) return -1.0;
-  const double end = r.pushes.front().time + r.pushes.front().duration;
-  // The request in force at the push's end: the latest event at or before it that sets one (balance changes
-  // leave the request as it is; of two at the same time the later in the list is applied last).
-  const ScenarioEvent* request = nullptr;
-  for (const ScenarioEvent& e : r.scenario.events)
-    if (e.time <= end + 1e-9 && e.action != ScenarioEvent::Action::Balance && (!request || e.time >= request->time))
-      request = &e;
-  if (!request || request->action != ScenarioEvent::Action::Move) return -1.0;
-  return velocityRecoveryTime(r.trace, end, request->vx, request->vy, request->vtheta);
-}
+double velocityRecoveryTime(const RunResult& r) { return componentRecoveryTime(r, VelocityComponent::Translation); }
 
 double paceRecoveryTime(const RunResult& r) {
   if (r.pushes.empty()) return -1.0;
@@ -244,8 +247,13 @@ void writeMetricsJson(const RunResult& r, std::ostream& o) {
   o << "],\n";
   const double pace_recovery = paceRecoveryTime(r);
   o << "  \"pace_recovery_time_s\": " << (pace_recovery < 0.0 ? "null" : jsonNumber(pace_recovery)) << ",\n";
-  const double velocity_recovery = velocityRecoveryTime(r);
-  o << "  \"velocity_recovery_time_s\": " << (velocity_recovery < 0.0 ? "null" : jsonNumber(velocity_recovery)) << ",\n";
+  const auto recovery = [&o, &r](const char* name, VelocityComponent component) {
+    const double t = componentRecoveryTime(r, component);
+    o << "  \"" << name << "\": " << (t < 0.0 ? "null" : jsonNumber(t)) << ",\n";
+  };
+  recovery("velocity_recovery_time_s", VelocityComponent::Translation);
+  recovery("forward_velocity_recovery_time_s", VelocityComponent::Forward);
+  recovery("sideways_velocity_recovery_time_s", VelocityComponent::Sideways);
   // The velocity reached from 3 s on (the speed sweep's steady part), the robot frame's and the torso's.
   const auto velocity = [&o](const char* name, const WalkVelocity& v) {
     o << "  \"" << name << "\": ";

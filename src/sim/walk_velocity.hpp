@@ -108,17 +108,25 @@ WalkVelocity strideVelocity(const std::vector<Row>& rows, double from, double to
   return v;
 }
 
+/// Which part of the translation velocityRecoveryTime compares with the request: the whole (vx, vy) error, as
+/// velocity_recovery_time_s does, or only its forward (vx) or sideways (vy) component, each against the same
+/// tolerance · ‖request (vx, vy)‖ — what tells a robot that walks on at the requested speed but drifts sideways
+/// (or yaws) after a push from one that has not regained its speed.
+enum class VelocityComponent { Translation, Forward, Sideways };
+
 /// velocity_recovery_time_s (issue 14): how long after `from` (a push's end) the robot walks the request
 /// (vx, vy, vθ) again. The velocity at a row's time t is the mean over the stride centred on it,
 /// [t − window/2, t + window/2] (achievedVelocity: the step's sway cancels). It is within 10 % (`tolerance`)
-/// when ‖(vx, vy) − request‖ ≤ tolerance · ‖request (vx, vy)‖ (if the request translates) and
-/// |vθ − request vθ| ≤ tolerance · |request vθ| (if it turns). Recovered at the first row time t ≥ from from
-/// which on the velocity stays within it for `hold` s (every row of [t, t + hold]); the result is t − from.
+/// when ‖(vx, vy) − request‖ ≤ tolerance · ‖request (vx, vy)‖ (if the request translates; `component` Forward or
+/// Sideways: |vx − request vx| or |vy − request vy| instead of the norm) and |vθ − request vθ| ≤ tolerance ·
+/// |request vθ| (if it turns). Recovered at the first row time t ≥ from from which on the velocity stays within it
+/// for `hold` s (every row of [t, t + hold]); the result is t − from.
 /// −1: never (also: the trace ends before t + hold + window/2), or a zero request (nothing to be within 10 %
 /// of). Rows: time-sorted, with `time` [s] and `torso` (Pose2, yaw unwrapped).
 template <class Row>
 double velocityRecoveryTime(const std::vector<Row>& rows, double from, double vx, double vy, double vtheta,
-                            double window = 0.5, double hold = 0.5, double tolerance = 0.1) {
+                            VelocityComponent component = VelocityComponent::Translation, double window = 0.5,
+                            double hold = 0.5, double tolerance = 0.1) {
   const double speed = std::hypot(vx, vy);
   if (rows.empty() || (speed <= 0.0 && vtheta == 0.0)) return -1.0;
   const double half = 0.5 * window;
@@ -132,7 +140,10 @@ double velocityRecoveryTime(const std::vector<Row>& rows, double from, double vx
   for (auto r = at(from - 1e-9); r != rows.end() && r->time <= last_centre + 1e-9; ++r) {
     const WalkVelocity v = achievedVelocity(at(r->time - half - 1e-6), at(r->time + half + 1e-6), r->time - half,
                                             r->time + half);
-    const bool within = v.valid && (speed <= 0.0 || std::hypot(v.vx - vx, v.vy - vy) <= tolerance * speed) &&
+    const double error = component == VelocityComponent::Forward    ? std::fabs(v.vx - vx)
+                         : component == VelocityComponent::Sideways ? std::fabs(v.vy - vy)
+                                                                    : std::hypot(v.vx - vx, v.vy - vy);
+    const bool within = v.valid && (speed <= 0.0 || error <= tolerance * speed) &&
                         (vtheta == 0.0 || std::fabs(v.vtheta - vtheta) <= tolerance * std::fabs(vtheta));
     if (!within) {
       in_run = false;

@@ -1,6 +1,7 @@
 // velocity_recovery_time_s (issue 14; src/sim/walk_velocity.hpp velocityRecoveryTime, scenario metrics.json): on
 // synthetic traces, no simulation. A walk at 0.2 m/s with a step sway, slowed or pushed aside after a push, is
-// back within 10 % once the stride-centred mean velocity stays within it for 0.5 s.
+// back within 10 % once the stride-centred mean velocity stays within it for 0.5 s; its forward and sideways
+// components each on their own (VelocityComponent) tell a slowed walk from a sideways drift.
 #include "check.hpp"
 
 #include "naowalk/sim/scenario.hpp"
@@ -57,6 +58,9 @@ TEST_CASE(a_slowed_walk_recovers_when_the_centred_stride_is_back) {
   // t ≥ 4.25 − 0.0625 = 4.1875 s, the first row 4.19 s; from the push end at 3.0 s: 1.19 s.
   const std::vector<Row> rows = walk(0.2, 8.0, 3.0, 4.0, 0.2);
   CHECK_NEAR(velocityRecoveryTime(rows, 3.0, 0.2, 0.0, 0.0), 1.19, 0.011);
+  // Slowed only: the forward component is what is late, the sideways one is within the tolerance at once.
+  CHECK_NEAR(velocityRecoveryTime(rows, 3.0, 0.2, 0.0, 0.0, VelocityComponent::Forward), 1.19, 0.011);
+  CHECK_NEAR(velocityRecoveryTime(rows, 3.0, 0.2, 0.0, 0.0, VelocityComponent::Sideways), 0.0, 1e-9);
   // The trace ends before the hold does: never (0.5 s hold + the half stride after 4.19 s: 4.94 s).
   const std::vector<Row> short_rows = walk(0.2, 4.9, 3.0, 4.0, 0.2);
   CHECK_EQ(velocityRecoveryTime(short_rows, 3.0, 0.2, 0.0, 0.0), -1.0);
@@ -74,6 +78,9 @@ TEST_CASE(a_sideways_drift_counts_against_the_request) {
   }
   // The centred stride holds ≤ 0.1 s of drift (≤ 0.02 m/s mean) from t ≥ 3.65 s on (0.25 s window edge + 0.1 s).
   CHECK_NEAR(velocityRecoveryTime(rows, 3.0, 0.2, 0.0, 0.0), 0.65, 0.011);
+  // The drift is sideways: the forward speed never left the request, the sideways component takes the 0.65 s.
+  CHECK_NEAR(velocityRecoveryTime(rows, 3.0, 0.2, 0.0, 0.0, VelocityComponent::Forward), 0.0, 1e-9);
+  CHECK_NEAR(velocityRecoveryTime(rows, 3.0, 0.2, 0.0, 0.0, VelocityComponent::Sideways), 0.65, 0.011);
 }
 
 TEST_CASE(a_scenario_result_takes_the_request_in_force_at_the_push_end) {

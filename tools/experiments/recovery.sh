@@ -12,9 +12,10 @@
 # cycle, so one run's time jumps by a gait cycle (0.5 s) with the noise (spot, support side: 1.52 s with seed 1,
 # 0.70–0.77 s with seeds 2–8). Prints a Markdown table per cell: the median and the range over the seeds of
 # pace_recovery_time_s and velocity_recovery_time_s, "median [shortest, longest]" (metrics.json; "–" where there is
-# none, "fell" after a fall; both count as longer than any time), and in how many seeds the cell's target holds (on
-# the spot the pace within 1.0 s, walking the velocity within 1.5 s); then the totals. Needs python3. ~2 s of CPU
-# per run.
+# none, "fell" after a fall; both count as longer than any time), the medians of the velocity's forward and sideways
+# components on their own (forward_ / sideways_velocity_recovery_time_s: which of the two holds a walking cell back),
+# and in how many seeds the cell's target holds (on the spot the pace within 1.0 s, walking the velocity within
+# 1.5 s); then the totals. Needs python3. ~2 s of CPU per run.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-"$repo/build"}
@@ -49,8 +50,8 @@ for f in "$work"/*.json; do
   for seed in $(seq 1 "$seeds"); do echo "$f $seed"; done
 done | xargs -P"$(nproc)" -L1 sh -c '"$0" --scenario "$1" --seed "$2" --out "${1%.json}/seed$2" --no-figures >/dev/null 2>&1' "$sim"
 
-echo "| condition | direction | phase s | impulse N·s | pace_recovery_time_s median [range] | velocity_recovery_time_s median [range] | target met (seeds) |"
-echo "|---|---|---|---|---|---|---|"
+echo "| condition | direction | phase s | impulse N·s | pace_recovery_time_s median [range] | velocity_recovery_time_s median [range] | forward / sideways median | target met (seeds) |"
+echo "|---|---|---|---|---|---|---|---|"
 python3 - "$work" "$seeds" <<'PY'
 import glob, json, math, os, sys
 work, seeds = sys.argv[1], int(sys.argv[2])
@@ -63,10 +64,12 @@ def text(v):
 def key(v):  # longer than any time: none ("–"), and after it a fall
     return (math.inf, v == "fell") if v in (None, "fell") else (v, False)
 
+def median(values):
+    return text(sorted(values, key=key)[(len(values) - 1) // 2])
+
 def summary(values):  # median [shortest, longest]
     s = sorted(values, key=key)
-    median = s[(len(s) - 1) // 2]
-    return text(median) if s[0] == s[-1] else "%s [%s, %s]" % (text(median), text(s[0]), text(s[-1]))
+    return median(s) if s[0] == s[-1] else "%s [%s, %s]" % (median(s), text(s[0]), text(s[-1]))
 
 def outcome(m, name):  # a time, None, or "fell"
     return "fell" if m["fell"] else m.get(name)
@@ -80,9 +83,10 @@ for (cond, direction, phase), f in sorted(cells, key=lambda c: (order.index(c[0]
     met = sum(1 for m in runs if outcome(m, name) not in (None, "fell") and m[name] <= limit)
     met_runs += met
     falls += sum(1 for m in runs if m["fell"])
-    print("| %s | %s | %s | %.2f | %s | %s | %d / %d |" %
+    parts = " / ".join(median([outcome(m, "%s_velocity_recovery_time_s" % c) for m in runs]) for c in ("forward", "sideways"))
+    print("| %s | %s | %s | %.2f | %s | %s | %s | %d / %d |" %
           (cond, direction, phase, impulse, summary([outcome(m, "pace_recovery_time_s") for m in runs]),
-           summary([outcome(m, "velocity_recovery_time_s") for m in runs]), met, seeds))
+           summary([outcome(m, "velocity_recovery_time_s") for m in runs]), parts, met, seeds))
 print("\n%d cells × %d seeds: the target met in %d of %d runs, %d falls." %
       (len(cells), seeds, met_runs, len(cells) * seeds, falls))
 PY

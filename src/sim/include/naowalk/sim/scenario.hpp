@@ -347,7 +347,10 @@ void writeMetricsJson(const RunResult& r, std::ostream& out);
 /// is in force at its end, the time from the push's end until the ground-truth robot-frame velocity (the mean
 /// over the 0.5 s stride centred on each instant) stays within 10 % of the request for 0.5 s (src/sim/
 /// walk_velocity.hpp velocityRecoveryTime); −1 (JSON null): no push, no or a zero velocity request then (walking
-/// on the spot, standing, move-toward), a fall, or never within the trace.
+/// on the spot, standing, move-toward), a fall, or never within the trace. metrics.json also has
+/// "forward_velocity_recovery_time_s" and "sideways_velocity_recovery_time_s": the same for the forward (vx) or the
+/// sideways (vy) error alone, each within 10 % of the request's speed (walk_velocity.hpp VelocityComponent): whether a
+/// robot that misses the target has not regained its speed or drifts sideways.
 double velocityRecoveryTime(const RunResult& r);
 /// metrics.json "pace_recovery_time_s" (issue 6's definition, src/sim/pace_recovery.hpp): from the first push until
 /// the exchange from which three steps are regular again (duration within 10 ms of the mean step before the push,
