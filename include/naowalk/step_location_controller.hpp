@@ -25,7 +25,11 @@
 //   step-timing rule (paper §4.2) delays the exchange instead; both work in the configuration `full`.
 // * Deadzone: the compliant robot's measured CoM runs ~90 ms behind its command even undisturbed (paper
 //   Fig. 8's phase lag), so e is never zero; inside the deadzone the planned steps are kept exactly, which
-//   keeps the undisturbed walk (speeds, odometry) that of `both`.
+//   keeps the undisturbed walk (speeds, odometry) that of `both`. Not quite at speed: walking at 0.2 m/s the
+//   window's first cycle (0.06 s into the step) sees e_x ≈ −0.03 … −0.04 m, so every undisturbed step's target
+//   moves 5–10 mm back for one cycle (and the commanded CoM half that, com_shift) and returns the next; on the
+//   spot none. Requiring the error beyond the deadzone for 3 cycles removes it but measured no better (walking
+//   toward the support side 2.39 → 2.26 N·s, forward 3.41 → 3.44; tools/experiments/experiments.md, issue 14).
 // * Window: the controller acts only in the last `window` seconds before the switch. At the start of a step
 //   the measured CoM is still on its way back from the previous support foot (it runs ~90 ms behind its
 //   command on the compliant robot), and that lag, carried over the whole step by e^{ωΔt}, shows as an
