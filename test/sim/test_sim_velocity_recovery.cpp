@@ -9,6 +9,8 @@
 #include "../../src/sim/walk_velocity.hpp"
 
 #include <cmath>
+#include <sstream>
+#include <string>
 #include <vector>
 
 using namespace naowalk;
@@ -39,6 +41,14 @@ std::vector<Row> walk(double v, double seconds, double slow_from = 1e9, double s
     rows.push_back(r);
   }
   return rows;
+}
+
+/// The number after "key": in a metrics.json text (NaN if the key is missing or null).
+double jsonValue(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find("\"" + key + "\": ");
+  if (at == std::string::npos) return std::nan("");
+  const std::string rest = text.substr(at + key.size() + 4);
+  return rest.rfind("null", 0) == 0 ? std::nan("") : std::stod(rest);
 }
 
 }  // namespace
@@ -105,6 +115,12 @@ TEST_CASE(a_scenario_result_takes_the_request_in_force_at_the_push_end) {
   p.duration = 0.1;
   r.pushes.push_back(p);
   CHECK_NEAR(velocityRecoveryTime(r), 1.19, 0.011);
+  // metrics.json carries the time and its two components: slowed, not pushed aside.
+  std::ostringstream json;
+  writeMetricsJson(r, json);
+  CHECK_NEAR(jsonValue(json.str(), "velocity_recovery_time_s"), 1.19, 0.011);
+  CHECK_NEAR(jsonValue(json.str(), "forward_velocity_recovery_time_s"), 1.19, 0.011);
+  CHECK_NEAR(jsonValue(json.str(), "sideways_velocity_recovery_time_s"), 0.0, 1e-9);
   r.fell = true;
   CHECK_EQ(velocityRecoveryTime(r), -1.0);  // a fall
   r.fell = false;
