@@ -24,6 +24,8 @@ SagittalBalance::SagittalBalance(const Parameters& p) : p_(p) {
   require(in(p.gyro_time_constant, 0.0, 1.0), "gyro_time_constant", "in [0, 1] s");
   require(in(p.max_offset, 0.0, 0.5), "max_offset", "in [0, 0.5] rad");
   require(in(p.push_gain_scale, 0.0, 10.0), "push_gain_scale", "in [0, 10]");
+  require(in(p.push_hip_gain, 0.0, 10.0), "push_hip_gain", "in [0, 10] rad/rad");
+  require(in(p.push_hip_max_offset, 0.0, 1.0), "push_hip_max_offset", "in [0, 1] rad");
 }
 
 SagittalBalance::Output SagittalBalance::update(const Input& in) noexcept {
@@ -40,9 +42,13 @@ SagittalBalance::Output SagittalBalance::update(const Input& in) noexcept {
   const double e = ok ? in.pitch - in.pitch_ref : 0.0;
   const double s = in.push_detected ? p_.push_gain_scale : 1.0;
   const double ankle = s * (p_.ankle_gain * filtered_ + p_.ankle_angle_gain * e);
-  const double hip = s * p_.hip_gain * filtered_;
+  // The hip strategy (header): the pitch error itself, while a sagittal push is recovered.
+  const double hip_limit = in.sagittal_push ? std::max(p_.max_offset, p_.push_hip_max_offset) : p_.max_offset;
+  out.push_hip = in.sagittal_push ? std::clamp(p_.push_hip_gain * e, -p_.push_hip_max_offset, p_.push_hip_max_offset)
+                                  : 0.0;
+  const double hip = s * p_.hip_gain * filtered_ + out.push_hip;
   out.ankle = std::clamp(ankle, -p_.max_offset, p_.max_offset);
-  out.hip = std::clamp(hip, -p_.max_offset, p_.max_offset);
+  out.hip = std::clamp(hip, -hip_limit, hip_limit);
   out.limited = out.ankle != ankle || out.hip != hip;
   return out;
 }

@@ -89,6 +89,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
     out.frozen = true;
     out.correction = correction_;
     out.push_detected = push_;
+    out.sagittal_push = push_ && sagittal_;
     out.lift = lift();
     return out;
   }
@@ -102,6 +103,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   if (!in.active) {  // measuring only: the target stays where it is
     out.frozen = true;
     out.correction = correction_;
+    out.sagittal_push = push_ && sagittal_;
     out.lift = lift();
     return out;
   }
@@ -130,6 +132,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   out.changed = out.changed || want != correction_;
   correction_ = want;
   out.correction = correction_;
+  out.sagittal_push = push_ && sagittal_;
   out.lift = lift();
   return out;
 }

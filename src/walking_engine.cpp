@@ -569,9 +569,12 @@ MotorCommand WalkingEngine::step(const SensorFrame& sensors, const WalkRequest& 
 
   updateOdometry(est);
 
-  // 8. Sagittal gyro balance on the legs that carry the robot (both in double support, never the swing leg).
+  // 8. Sagittal gyro balance on the legs that carry the robot (both in double support, never the swing leg); during
+  //    a sagittal push also the hip strategy (sagittal_balance.hpp).
   const bool push = usesStepLocation(balance_) && telemetry_.location.push_detected;
-  telemetry_.sagittal = sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T, push});
+  const bool sagittal_push = push && telemetry_.location.sagittal_push;
+  telemetry_.sagittal =
+      sagittal_.update({est.pitch, est.angular_velocity.y(), params_.torso_pitch, T, push, sagittal_push});
   const bool left_loaded = phase != Support::Right, right_loaded = phase != Support::Left;
   for (const auto& [loaded, hip, ankle] : {std::tuple{left_loaded, Joint::LHipPitch, Joint::LAnklePitch},
                                          std::tuple{right_loaded, Joint::RHipPitch, Joint::RAnklePitch}}) {

@@ -50,7 +50,9 @@
 //   healthy robot keeps 0.5: without the shift forward 3.67 → 3.51, backward 1.68 → 1.75 N·s.)
 // * push_detected: an error of more than push_error (0.12 m) is a push, not the gait's own lag (undisturbed
 //   walking at 0.3 m/s or turning at 2 rad/s reaches |e| ≈ 0.10 m); the engine raises the sagittal gyro
-//   balance gains for the rest of that step (sagittal_balance.hpp push_gain_scale).
+//   balance gains for the rest of that step (sagittal_balance.hpp push_gain_scale). If the push lift's verdict
+//   (below) finds it sagittal, Output::sagittal_push also turns the torso upright at the hips for the rest of the
+//   step (sagittal_balance.hpp, the hip strategy).
 //   Fast turns (FootstepPlanner, "Turning": above 1.5 rad/s) raise the threshold toward fast_turn_push_error:
 //   there the turn's own error reaches 0.10-0.2 m (the robot leans back 0.06-0.14 rad, its soles slip), every
 //   other step counted as a push, the doubled gyro gains and the frozen bias filter then made the configuration
@@ -190,6 +192,7 @@ class StepLocationController {
     bool rate_limited = false;
     bool saturated = false;   ///< a max_* bound was applied
     bool push_detected = false;  ///< |e| exceeded push_error in this step (latched until the next step)
+    bool sagittal_push = false;  ///< push_detected, and the push lift's verdict found it sagittal (the hip strategy, sagittal_balance.hpp)
     double lift = 0.0;           ///< m, extra apex of this step's swing foot (push lift, header)
   };
 

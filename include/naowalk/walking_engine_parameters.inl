@@ -100,6 +100,8 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("sagittal.gyro_time_constant", p.sagittal.gyro_time_constant, "s", "low-pass of the pitch rate");
   v("sagittal.max_offset", p.sagittal.max_offset, "rad", "limit of each sagittal offset");
   v("sagittal.push_gain_scale", p.sagittal.push_gain_scale, "-", "gains x this while a push is being recovered");
+  v("sagittal.push_hip_gain", p.sagittal.push_hip_gain, "rad/rad", "support HipPitch per torso pitch error while a sagittal push is recovered (the hip strategy)");
+  v("sagittal.push_hip_max_offset", p.sagittal.push_hip_max_offset, "rad", "limit of the hip offset while a sagittal push is recovered");
   v("sagittal.enabled", p.sagittal.enabled, "-", "pitch gyro feedback at the support ankle and hip on/off");
   v("location.gain", p.location.gain, "-", "share of the capture-point error at the switch moved into the step");
   v("location.deadzone_sagittal", p.location.deadzone_sagittal, "m", "sagittal error below this moves nothing");

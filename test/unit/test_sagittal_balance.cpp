@@ -1,6 +1,7 @@
 // SagittalBalance: the offsets are the documented gains times the (filtered) pitch rate and pitch error,
-// clamped to max_offset; the low-pass is first order; non-finite input holds the filter; bad parameters are
-// refused with the field named; off means zero offsets.
+// clamped to max_offset; during a sagittal push the hip adds the pitch error (the hip strategy); the low-pass is
+// first order; non-finite input holds the filter; bad parameters are refused with the field named; off means zero
+// offsets.
 #include "naowalk/sagittal_balance.hpp"
 
 #include "check.hpp"
@@ -83,6 +84,54 @@ TEST_CASE(a_detected_push_scales_both_gains) {
   SagittalBalance::Parameters p;
   p.push_gain_scale = -1.0;
   CHECK_THROWS_WITH(SagittalBalance{p}, std::invalid_argument, "push_gain_scale");
+}
+
+TEST_CASE(a_sagittal_push_turns_the_torso_upright_at_the_hip) {
+  // The hip strategy: push_hip_gain 2 rad/rad × the pitch error, clamped to push_hip_max_offset 0.4 rad, added to
+  // the hip only while Input::sagittal_push; the ankle keeps its gyro term.
+  SagittalBalance b;
+  SagittalBalance::Input in{-0.15, 0.0, 0.0, 0.01};  // pitched back 0.15 rad, no rate
+  in.push_detected = true;
+  CHECK_EQ(b.update(in).hip, 0.0);  // a push that is not sagittal: the gyro term only (rate 0)
+  in.sagittal_push = true;
+  SagittalBalance::Output o = b.update(in);
+  CHECK_NEAR(o.push_hip, -0.3, 1e-15);
+  CHECK_NEAR(o.hip, -0.3, 1e-15);  // beyond max_offset 0.15: the push limit applies
+  CHECK_EQ(o.ankle, 0.0);
+  CHECK(!o.limited);
+  in.pitch = -0.3;
+  in.pitch_rate = -2.0;  // pitching back faster: the doubled gyro term adds −0.2
+  o = b.update(in);
+  CHECK_EQ(o.push_hip, -0.4);
+  CHECK_EQ(o.hip, -0.4);
+  CHECK(o.limited);
+  in.pitch = 0.1;
+  in.pitch_rate = 0.0;
+  CHECK_NEAR(b.update(in).hip, 0.2, 1e-15);  // forward the other way
+  // Without the push verdict nothing of it, and the usual limit.
+  in.sagittal_push = false;
+  in.pitch_rate = 5.0;
+  o = b.update(in);
+  CHECK_EQ(o.push_hip, 0.0);
+  CHECK_EQ(o.hip, 0.15);
+  // Gain 0: off. Bad parameters refused by name.
+  SagittalBalance::Parameters p;
+  p.push_hip_gain = 0.0;
+  SagittalBalance off(p);
+  in.sagittal_push = true;
+  in.pitch_rate = 0.0;
+  CHECK_EQ(off.update(in).hip, 0.0);
+  p.push_hip_gain = 11.0;
+  CHECK_THROWS_WITH(SagittalBalance{p}, std::invalid_argument, "push_hip_gain");
+  p.push_hip_gain = 2.0;
+  p.push_hip_max_offset = std::nan("");
+  CHECK_THROWS_WITH(SagittalBalance{p}, std::invalid_argument, "push_hip_max_offset");
+  // Non-finite pitch: no error term, never NaN.
+  SagittalBalance::Input bad{std::nan(""), 0.0, 0.0, 0.01};
+  bad.push_detected = bad.sagittal_push = true;
+  o = SagittalBalance{}.update(bad);
+  CHECK_EQ(o.push_hip, 0.0);
+  CHECK(std::isfinite(o.hip));
 }
 
 NAOWALK_TEST_MAIN()

@@ -1,8 +1,8 @@
 // StepLocationController: the correction is gain × (capture-point error at the switch − deadzone), lateral
 // outward only, bounded and rate-limited, acting only inside the window before the switch; a new step starts
 // from zero; non-finite input or an inactive cycle holds the correction (a measuring-only cycle still computes the
-// error and the push test); a sagittal relocation lifts the swing foot in proportion; bad parameters are refused by
-// name.
+// error and the push test); a sagittal relocation lifts the swing foot in proportion and marks a detected push
+// sagittal; bad parameters are refused by name.
 // FootstepPlanner::relocateCurrentStep moves the current target within the step box and re-plans what follows.
 #include "naowalk/footstep_planner.hpp"
 #include "naowalk/step_location_controller.hpp"
@@ -248,6 +248,37 @@ TEST_CASE(a_push_is_an_error_beyond_push_error_latched_for_the_step) {
   StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
   next.step_begin = 1.25;
   CHECK(!c.update(next).push_detected);  // until the next step
+}
+
+TEST_CASE(a_sagittal_push_is_a_detected_push_the_lift_verdict_finds_sagittal) {
+  // The hip strategy's trigger (sagittal_balance.hpp): push_detected and the push lift's verdict, for the step.
+  StepLocationController c;
+  StepLocationController::Output o = c.update(pushed(c, -0.2, 0.0, 0.1));  // |e| ≈ 0.33 m backward
+  CHECK(o.push_detected);
+  CHECK(o.sagittal_push);
+  CHECK(c.update(pushed(c, 0.0, 0.0, -0.02)).sagittal_push);  // held past the switch (frozen) ...
+  StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
+  next.step_begin = 1.25;
+  CHECK(!c.update(next).sagittal_push);  // ... until the next step
+  // A lateral push (|e_x| < 2 |e_y| when the sagittal relocation starts) is no sagittal push.
+  StepLocationController side;
+  o = side.update(pushed(side, 0.2, 0.15, 0.1));
+  CHECK(o.push_detected);
+  CHECK(!o.sagittal_push);
+  // An error below push_error moves the foot but is no push.
+  StepLocationController small;
+  o = small.update(pushed(small, 0.05, 0.0, 0.01));
+  CHECK_GT(o.correction.x(), 0.0);
+  CHECK(!o.push_detected);
+  CHECK(!o.sagittal_push);
+  // Measuring only (not `full`): the relocation never starts, so there is no verdict.
+  StepLocationController measuring;
+  StepLocationController::Input m = pushed(measuring, -0.2, 0.0, 0.1);
+  m.active = false;
+  m.measuring = true;
+  o = measuring.update(m);
+  CHECK(o.push_detected);
+  CHECK(!o.sagittal_push);
 }
 
 TEST_CASE(measuring_only_computes_the_error_and_the_push_but_never_moves_the_target) {
