@@ -88,7 +88,7 @@ class SagittalBalance {
     double ankle = 0.0;          ///< rad, added to the support AnklePitch
     double hip = 0.0;            ///< rad, added to the support HipPitch (includes push_hip)
     double push_hip = 0.0;       ///< rad, the hip strategy's share of hip (0 unless Input::sagittal_push)
-    bool limited = false;        ///< an offset hit max_offset
+    bool limited = false;        ///< an offset hit its limit (max_offset; the hip push_hip_max_offset during a sagittal push)
   };
 
   SagittalBalance();

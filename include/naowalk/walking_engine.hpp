@@ -140,7 +140,7 @@ class WalkingEngine {
   /// | avc.* | | | AngularVelocityController::Parameters (bounds.com_height from above) |
   /// | timing.* | | | StepTimingController::Parameters (com_height from above) |
   /// | calibration.* | | | TargetEnergyCalibrator::Parameters |
-  /// | sagittal.* | | | SagittalBalance::Parameters (pitch gyro feedback at the support ankle and hip) |
+  /// | sagittal.* | | | SagittalBalance::Parameters (pitch gyro feedback at the support ankle and hip; the hip strategy) |
   /// | location.* | | | StepLocationController::Parameters (configuration `full`; com_height from above) |
   /// | target_energy_source | – | 2 | E_t of the step-timing rule: 0 = timing.target_energy as given, 1 = measured on |
   /// |  |  |  | the ideal cart-table gait at start-up, 2 = that, then re-measured on the robot's first nominal steps |
