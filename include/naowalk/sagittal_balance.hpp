@@ -39,8 +39,8 @@
 // over the next steps (tools/experiments/experiments.md, issue 14: spot, 2.0 N·s backward at 0.10 s, the pitch
 // −0.14 → −0.53 rad in 0.5 s while the relocated steps landed 0.7, 6 and 8 cm further back; the CoM ran on past
 // the heels).
-// The torso holds most of the mass above the hips, so its pitch carries the CoM with it (0.3 rad: ~3 cm) and the
-// legs, placed relative to it, step where the pitched torso puts them. While a sagittal push is being recovered
+// The upper body holds about 70 % of the mass above the hips, so its pitch carries the CoM with it (0.3 rad: roughly
+// 2–3 cm) and the legs, placed relative to it, step where the pitched torso puts them. While a sagittal push is being recovered
 // the support hip therefore turns the torso back toward upright, by push_hip_gain times the pitch error (2 rad/rad:
 // −0.2 rad of pitch flexes the hip by 0.4 rad, the limit): the "hip strategy" of human balance (Horak and Nashner,
 // J. Neurophysiol. 55, 1986), the trunk turned at the hips against its fall.
