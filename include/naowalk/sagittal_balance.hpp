@@ -55,7 +55,8 @@
 // (spot backward 2.17, walking backward 1.64); seed 1 only: held across steps until the pitch error is below
 // 0.05 rad (spot backward 1.86), rate-limited to 5 rad/s (walking forward 3.46), the swing leg turned along (spot
 // backward 1.52); seeds 1–2: without the push verdict, beyond a pitch deadzone of 0.08 rad (walking toward the
-// support side 2.28 → 2.01: the walk's own pitch then moves the hips).
+// support side 2.28 → 2.01: the walk's own pitch then moves the hips), and only in single support, not on both legs
+// in double support (spot backward 2.11 → 1.96, walking backward 1.81 → 1.73).
 #pragma once
 
 namespace naowalk {
