@@ -65,6 +65,15 @@ double StepLocationController::lift() const noexcept {
   return p_.push_lift * std::min(1.0, std::fabs(correction_.x()) / p_.max_sagittal);
 }
 
+StepLocationController::Output& StepLocationController::withState(Output& out) const noexcept {
+  // What every cycle reports of the step's state, whichever way update() ends.
+  out.correction = correction_;
+  out.push_detected = push_;
+  out.sagittal_push = push_ && sagittal_;
+  out.lift = lift();
+  return out;
+}
+
 StepLocationController::Output StepLocationController::update(const Input& in) noexcept {
   Output out;
   if (in.step_begin != step_begin_) {  // a new step is planned from its own target
@@ -87,11 +96,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   if (measuring) out.bias = bias_;
   if (!measuring || !(in.time_to_switch > -p_.after_switch) || in.time_to_switch > p_.window) {
     out.frozen = true;
-    out.correction = correction_;
-    out.push_detected = push_;
-    out.sagittal_push = push_ && sagittal_;
-    out.lift = lift();
-    return out;
+    return withState(out);
   }
   // e = (ξ_measured − ξ_commanded)·e^{ωΔt}: the capture-point gap carried to the exchange (header).
   const Eigen::Vector2d xi_m = in.measured_com - Eigen::Vector2d(out.bias, 0.0) + in.measured_velocity / omega_;
@@ -99,13 +104,9 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   out.error = (xi_m - xi_c) * std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
   const double f = std::isfinite(in.fast_turn) ? std::clamp(in.fast_turn, 0.0, 1.0) : 0.0;
   push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error + f * (p_.fast_turn_push_error - p_.push_error);
-  out.push_detected = push_;
   if (!in.active) {  // measuring only: the target stays where it is
     out.frozen = true;
-    out.correction = correction_;
-    out.sagittal_push = push_ && sagittal_;
-    out.lift = lift();
-    return out;
+    return withState(out);
   }
 
   Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);
@@ -131,10 +132,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
     sagittal_ = std::fabs(out.error.x()) >= p_.push_lift_ratio * std::fabs(out.error.y());
   out.changed = out.changed || want != correction_;
   correction_ = want;
-  out.correction = correction_;
-  out.sagittal_push = push_ && sagittal_;
-  out.lift = lift();
-  return out;
+  return withState(out);
 }
 
 }  // namespace naowalk

@@ -212,6 +212,8 @@ class StepLocationController {
 
  private:
   double lift() const noexcept;
+  /// Fills out's correction, push_detected, sagittal_push and lift from the state; returns out.
+  Output& withState(Output& out) const noexcept;
 
   Parameters p_;
   double omega_;
