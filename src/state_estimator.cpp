@@ -54,6 +54,8 @@ StateEstimator::StateEstimator(const Parameters& p) : params_(p) {
           "finite and >= 0 s");
   require(finite(p.velocity_time_constant) && p.velocity_time_constant >= 0.0, "velocity_time_constant",
           "finite and >= 0 s");
+  require(finite(p.inertial_velocity_time) && p.inertial_velocity_time >= 0.0 && p.inertial_velocity_time <= 10.0,
+          "inertial_velocity_time", "in [0, 10] s");
   require(p.stuck_cycles >= 0 && p.stuck_cycles <= kMaxStuck, "stuck_cycles", "in [0, 60]");
   require(p.sole_angle_source == 0 || p.sole_angle_source == 1, "sole_angle_source",
           "0 (torso roll) or 1 (kinematic: support sole)");
@@ -83,6 +85,8 @@ void StateEstimator::reset() noexcept {
   have_com_ = false;
   com_side_ = Side::Left;
   com_raw_prev_.setZero();
+  accel_point_velocity_.setZero();
+  have_inertial_ = false;
 }
 
 const EstimatedState& StateEstimator::update(const SensorFrame& s, const EstimatorInput& raw_in) noexcept {
@@ -124,6 +128,10 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
   }
   if (!finite(in.commanded_torso_roll)) {
     in.commanded_torso_roll = last_input_.commanded_torso_roll;
+    st.input_invalid = true;
+  }
+  if (!in.accelerometer_torso.allFinite()) {
+    in.accelerometer_torso = last_input_.accelerometer_torso;
     st.input_invalid = true;
   }
   if (!in.commanded_com.allFinite()) {
@@ -186,7 +194,8 @@ const EstimatedState& StateEstimator::update(const SensorFrame& s, const Estimat
   st.sole_angle = st.sole_angle_raw - st.sole_zero[index(in.support)];
   st.sole_angle_outward = sign(in.support) * st.sole_angle;
 
-  updateCom(in, tilt, dt);
+  const double heading = updateCom(in, tilt, dt);
+  updateInertialVelocity(s, in, tilt, heading, dt);
 
   // ---- commanded CoM delayed by the lag, for comparison with the measurement ----
   st.commanded_com_delayed = com_cmd_[delayed];
@@ -306,7 +315,7 @@ void StateEstimator::updateOrientation(const SensorFrame& s, const EstimatorInpu
   }
 }
 
-void StateEstimator::updateCom(const EstimatorInput& in, const Eigen::Matrix3d& tilt, double dt) noexcept {
+double StateEstimator::updateCom(const EstimatorInput& in, const Eigen::Matrix3d& tilt, double dt) noexcept {
   EstimatedState& st = state_;
   // Rotate the torso-frame vector sole → CoM into the gravity-aligned frame (`tilt`), then about z into the
   // heading of the support sole: the "support ground" frame.
@@ -331,6 +340,29 @@ void StateEstimator::updateCom(const EstimatorInput& in, const Eigen::Matrix3d& 
     st.com += lowPassWeight(dt, params_.com_time_constant) * (raw - st.com);
   }
   st.com_odometry = in.support_pose.toParent(st.com.head<2>());
+  return psi;
+}
+
+void StateEstimator::updateInertialVelocity(const SensorFrame& s, const EstimatorInput& in, const Eigen::Matrix3d& tilt,
+                                            double heading, double dt) noexcept {
+  // Complementary filter on the accelerometer's point (header): ∫a for the fast part, the kinematic velocity moved to
+  // that point by ω × (p_accel − c) for the level.
+  EstimatedState& st = state_;
+  const bool gyro_ok = !st.gyro_invalid && !st.imu_stuck;
+  const bool accel_ok = !st.accel_invalid && !st.imu_stuck && st.initialised;
+  const Eigen::Vector3d w = gyro_ok ? Eigen::Vector3d(tilt * st.angular_velocity) : Eigen::Vector3d::Zero();
+  const Eigen::Vector2d lever = w.cross(tilt * (in.accelerometer_torso - in.com_torso)).head<2>();
+  const Eigen::Rotation2Dd to_level(heading);
+  const Eigen::Vector2d kinematic = to_level * st.com_velocity.head<2>() + lever;
+  if (!(params_.inertial_velocity_time > 0.0) || !have_inertial_) {
+    accel_point_velocity_ = kinematic;
+    have_inertial_ = true;
+  } else {
+    accel_point_velocity_ = Eigen::Rotation2Dd(-w.z() * dt) * accel_point_velocity_;  // the level frame yaws with the torso
+    if (accel_ok) accel_point_velocity_ += dt * (tilt * s.accelerometer).head<2>();  // gravity is along z only
+    accel_point_velocity_ += lowPassWeight(dt, params_.inertial_velocity_time) * (kinematic - accel_point_velocity_);
+  }
+  st.com_velocity_inertial = to_level.inverse() * (accel_point_velocity_ - lever);
 }
 
 }  // namespace naowalk

@@ -101,7 +101,12 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   // e = (ξ_measured − ξ_commanded)·e^{ωΔt}: the capture-point gap carried to the exchange (header).
   const Eigen::Vector2d xi_m = in.measured_com - Eigen::Vector2d(out.bias, 0.0) + in.measured_velocity / omega_;
   const Eigen::Vector2d xi_c = in.commanded_com + in.commanded_velocity / omega_;
-  out.error = (xi_m - xi_c) * std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
+  const double growth = std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
+  out.error = (xi_m - xi_c) * growth;
+  // The outward correction reads the inertial lateral velocity (header: "Inertial lateral error"); detection, the
+  // lift's verdict and the sagittal correction keep e.
+  const double vy = std::isfinite(in.inertial_lateral_velocity) ? in.inertial_lateral_velocity : in.measured_velocity.y();
+  out.lateral_error = (in.measured_com.y() + vy / omega_ - xi_c.y()) * growth;
   const double f = std::isfinite(in.fast_turn) ? std::clamp(in.fast_turn, 0.0, 1.0) : 0.0;
   push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error + f * (p_.fast_turn_push_error - p_.push_error);
   if (!in.active) {  // measuring only: the target stays where it is
@@ -112,7 +117,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);
   // Lateral: outward is +y for a left swing foot, −y for a right one.
   const double sign = in.swing_side == Side::Left ? 1.0 : -1.0;
-  want.y() = sign * p_.gain * std::max(0.0, beyond(sign * out.error.y(), p_.deadzone_lateral));
+  want.y() = sign * p_.gain * std::max(0.0, beyond(sign * out.lateral_error, p_.deadzone_lateral));
   const Eigen::Vector2d limit(p_.max_sagittal, p_.max_outward);
   for (int i = 0; i < 2; ++i) {
     if (std::fabs(want[i]) > limit[i]) {

@@ -370,10 +370,15 @@ double WalkingEngine::planUntil(double t) const noexcept {
   return t + static_cast<double>(ref_x_.size() + 1) * params_.cycle_time + params_.zmp.lead_time;
 }
 
-void WalkingEngine::measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& velocity) const noexcept {
+void WalkingEngine::measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& velocity,
+                                   double* inertial_lateral_velocity) const noexcept {
   const EstimatedState& e = telemetry_.estimate;
   const double lag = params_.lag_cycles * params_.cycle_time + params_.estimator.com_time_constant;
   for (int i = 0; i < 2; ++i) lipmPredict(e.com[i], e.com_velocity[i], timing_.k(), lag, position[i], velocity[i]);
+  if (inertial_lateral_velocity) {
+    double y = 0.0;
+    lipmPredict(e.com.y(), e.com_velocity_inertial.y(), timing_.k(), lag, y, *inertial_lateral_velocity);
+  }
 }
 
 void WalkingEngine::locateStep(const Step& current, double t) noexcept {
@@ -385,7 +390,7 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
   in.cycle_time = params_.cycle_time;
   in.step_begin = current.t_begin;
   if (single) {
-    measuredComNow(in.measured_com, in.measured_velocity);
+    measuredComNow(in.measured_com, in.measured_velocity, &in.inertial_lateral_velocity);
     in.commanded_com = support.toLocal(Eigen::Vector2d(state_x_.x(), state_y_.x()));
     in.commanded_velocity = Eigen::Rotation2Dd(-support.theta) * Eigen::Vector2d(state_x_.y(), state_y_.y());
     in.time_to_switch = current.t_end - params_.zmp.lead_time - t;

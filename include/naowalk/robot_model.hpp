@@ -22,6 +22,7 @@
 // | kHipOffsetY / Z                           | 0.050 / 0.085 m           | §1.1 ALD-L33, URDF5 (B-Human, NaoTH, rUNSWift agree) |
 // | kThighLength, kTibiaLength                | 0.100, 0.1029 m           | §1.1 ALD-L33, URDF5                           |
 // | kFootHeight                               | 0.04519 m (URDF: 0.04511) | §1.1 ALD-L33; NaoTH "checked for V6"; B-Human, HULKs |
+// | kAccelerometerPosition                    | (−0.008, 0.00606, 0.027) m | §1.1 Aldebaran "Inertial unit" (ALD-IMU), URDF5, B-Human SimRobot (BH-SIM) |
 // | HipYawPitch axes, one shared motor        | (0, 1/√2, ∓1/√2)          | §1.2 URDF5; Aldebaran "Body parts" (ALD-BP)   |
 // | kLinks mass, CoM, inertia about the CoM   | V5 URDF values            | §2.1 URDF5 (B-Human's V6 model agrees, BH-SIM) |
 // | kHeadV6Mass (UNCONFIRMED)                 | 0.65973 kg                | §2.2 B-Human V6 SimRobot model (BH-SIM)       |
@@ -72,6 +73,8 @@ inline constexpr double kThighLength = 0.100;       ///< HipPitch → KneePitch 
 inline constexpr double kTibiaLength = 0.1029;      ///< KneePitch → AnklePitch (−z)
 /// AnkleRoll → sole (−z). The V3.3+ value 45.19 mm (the ros-naoqi URDFs still carry 45.11 mm).
 inline constexpr double kFootHeight = 0.04519;
+/// The IMU's accelerometer in the torso frame (the simulated model's `imu_accel` site is the same point).
+inline constexpr double kAccelerometerPosition[3] = {-0.008, 0.00606, 0.027};
 /// 1/√2: the HipYawPitch axis is inclined exactly 45° (the URDF prints it rounded as 0.707106).
 inline constexpr double kInvSqrt2 = 0.70710678118654752440;
 

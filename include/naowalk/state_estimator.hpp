@@ -36,6 +36,19 @@
 //   (no velocity spike). The measurement at cycle k reflects the command of cycle k − lag, so the estimator
 //   also delays the commanded CoM by `lag_cycles`: compare `com_odometry` with `commanded_com_delayed`
 //   (the first-order filters add a further ≈ com_time_constant of lag, documented, not compensated).
+// * Inertial CoM velocity (`com_velocity_inertial`, not in the paper): the differentiated, low-passed kinematic
+//   velocity runs 20–50 ms behind a push — the support sole stays flat while the push starts to move the robot, and
+//   the velocity filter adds its τ. Measured on the simulated Nao (walking on the spot, 2.4 N·s toward the swing side
+//   0.15 s after an exchange, seed 1): 50 ms into the push the ground-truth lateral CoM velocity was −0.31 m/s, the
+//   kinematic estimate −0.13, the inertial one −0.27–0.34. The accelerometer sees the push at once. A complementary
+//   filter integrates the accelerometer (rotated by the estimated roll/pitch, gravity removed) and pulls the result
+//   toward the kinematic velocity with time constant `inertial_velocity_time`: the kinematics set the level, the
+//   accelerometer the fast part. It works on the accelerometer's own point, which sits ≈ 0.1 m above the CoM: the
+//   kinematic CoM velocity is moved there by ω × (p_accel − c) before the blend and the result back by the same term,
+//   so the torso's rotation (1 rad/s in a push, the gait's rocking) is not read as CoM motion. Level frame, turned
+//   with the yaw rate; expressed in the support ground frame like `com_velocity`. A bad or stuck accelerometer is not
+//   integrated (the estimate relaxes to the kinematic one); `inertial_velocity_time` 0 makes it the kinematic
+//   velocity. Used by the step location controller's lateral correction only (step_location_controller.hpp).
 // * Robustness: a non-finite or out-of-range gyro (|ω_i| > max_gyro) is not integrated (the orientation is
 //   held); a bad accelerometer (|a_i| > max_accel) is not used; a bad FSR value holds that sensor's last good
 //   value; a bad time step uses cycle_time; non-finite kinematics or commands hold their last good value.
@@ -72,10 +85,12 @@
 // | lag_cycles             | –      | 4       | system lag (paper §4.1: 4 × 10 ms), 0 … 32                   |
 // | com_time_constant      | s      | 0.01    | CoM position low-pass τ (0: none)                            |
 // | velocity_time_constant | s      | 0.03    | CoM velocity low-pass τ (0: none)                            |
+// | inertial_velocity_time | s      | 0.1     | com_velocity_inertial: τ of the pull toward the kinematic velocity, [0, 10] (0: the kinematic one) |
 // | stuck_cycles           | –      | 5       | repeated identical IMU frames that flag a stuck IMU (0: off) |
 // | sole_angle_source      | –      | 1       | θ from 0: the torso roll (paper), 1: the support sole (kinematic) |
 #pragma once
 
+#include <naowalk/robot_model.hpp>
 #include <naowalk/types.hpp>
 
 #include <Eigen/Core>
@@ -93,6 +108,9 @@ struct EstimatorInput {
   /// Pose of the support sole frame (the sole point, x forward along the foot) in the torso frame, from the
   /// measured joint angles.
   Eigen::Isometry3d support_sole_torso = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.05, -0.33));
+  /// Position of the accelerometer in the torso frame [m]: the lever arm of the inertial CoM velocity.
+  Eigen::Vector3d accelerometer_torso = Eigen::Vector3d(nao::kAccelerometerPosition[0], nao::kAccelerometerPosition[1],
+                                                        nao::kAccelerometerPosition[2]);
   /// Torso roll [rad] (right-hand about x, relative to the ground assuming flat soles) commanded this
   /// cycle; the estimator delays it by lag_cycles.
   double commanded_torso_roll = 0.0;
@@ -136,6 +154,8 @@ struct EstimatedState {
   // CoM
   Eigen::Vector3d com = Eigen::Vector3d::Zero();           ///< measured CoM, support ground frame [m], filtered
   Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();  ///< its velocity [m/s], filtered
+  /// (x, y) CoM velocity from the accelerometer, complementary to com_velocity [m/s], support ground frame (header)
+  Eigen::Vector2d com_velocity_inertial = Eigen::Vector2d::Zero();
   Eigen::Vector2d com_odometry = Eigen::Vector2d::Zero();  ///< com (x, y) in odometry via support_pose
   Eigen::Vector2d commanded_com_delayed = Eigen::Vector2d::Zero();  ///< commanded CoM lag cycles ago, odometry
   Eigen::Vector2d commanded_com_delayed_support = Eigen::Vector2d::Zero();  ///< same, support ground frame
@@ -178,6 +198,7 @@ class StateEstimator {
     int lag_cycles = 4;
     double com_time_constant = 0.01;
     double velocity_time_constant = 0.03;
+    double inertial_velocity_time = 0.1;
     int stuck_cycles = 5;
     int sole_angle_source = 1;
   };
@@ -199,7 +220,10 @@ class StateEstimator {
  private:
   void updateOrientation(const SensorFrame& s, const EstimatorInput& in, double dt) noexcept;
   void updateContact(const SensorFrame& s) noexcept;
-  void updateCom(const EstimatorInput& in, const Eigen::Matrix3d& tilt, double dt) noexcept;
+  /// Returns the support sole's heading in the level frame (the support ground frame's rotation).
+  double updateCom(const EstimatorInput& in, const Eigen::Matrix3d& tilt, double dt) noexcept;
+  void updateInertialVelocity(const SensorFrame& s, const EstimatorInput& in, const Eigen::Matrix3d& tilt,
+                              double heading, double dt) noexcept;
 
   Parameters params_;
   EstimatedState state_;
@@ -235,6 +259,9 @@ class StateEstimator {
   bool have_com_ = false;
   Side com_side_ = Side::Left;
   Eigen::Vector3d com_raw_prev_ = Eigen::Vector3d::Zero();
+  // inertial CoM velocity: the accelerometer point's (x, y) velocity in the level frame
+  Eigen::Vector2d accel_point_velocity_ = Eigen::Vector2d::Zero();
+  bool have_inertial_ = false;
 };
 
 }  // namespace naowalk

@@ -85,6 +85,20 @@
 //   reach walking forward pushes rose 3.05 → 3.41 N·s (1.51 × the fixed pose, within 10 % of the spot's 1.67). For
 //   every relocated step (not only pushed ones) it cost the 0.32 m/s forward walk (the speed sweep fell there: fast
 //   undisturbed steps are relocated too, toward the legs' reach). The planned steps and the speed box keep the box.
+// * Inertial lateral error (Input::inertial_lateral_velocity, Output::lateral_error): the outward correction reads
+//   the capture point from the accelerometer-fed lateral CoM velocity (state_estimator.hpp com_velocity_inertial)
+//   instead of the differentiated kinematics. Pushed toward its swing side the robot rolls onto the swing foot within
+//   30–80 ms; the kinematic velocity showed −0.13 m/s 50 ms into such a push where the ground truth was −0.31 (on the
+//   spot, 2.4 N·s at 0.15 s), so the error passed the deadzone only when the foot was already landing. With the
+//   inertial velocity the envelope toward the swing side rose on the spot 2.76 → 3.05 and walking at 0.2 m/s 2.78 →
+//   3.16 N·s, walking toward the support side 2.20 → 2.39 (means over seeds 1–4; the other directions within ±0.06).
+//   Only the outward correction: used for e as a whole (the push test, the lift's verdict, the sagittal axis too), the
+//   larger lateral error judged sagittal pushes lateral, and the spot lost forward 4.41 → 4.19 and backward 2.09 →
+//   1.93 N·s (seed 1); the timing rule fed with it walked forward 0.30 instead of 0.32 m/s. The price: the inertial
+//   error shows more of the compliant robot's own lateral lag than the kinematic one does, so undisturbed steps are
+//   moved too — on the spot outward by up to 9 mm in 14 % of the cycles (none before), at 0.3 m/s in 4 % (0.7 %
+//   before); the speeds held. A lateral deadzone of 0.04 or 0.05 m for it kept the undisturbed steps and lost the
+//   spot's gain (swing side 2.85 / 2.83 N·s); the early, small relocations are what catches the push.
 // * Frozen after the exchange of the pendulum origin (Δt_switch ≤ −after_switch, default 0): the ZMP reference is
 //   already on the swing foot there; moving it then shifts the reference under a foot that carries the robot.
 // * Gain 0.5 and at most 0.04 m sagittally: the measured CoM includes the torso's rotation, which the compliant
@@ -135,6 +149,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <limits>
 
 namespace naowalk {
 
@@ -181,10 +196,14 @@ class StepLocationController {
     bool measuring = false;       ///< single support, measurement valid: e, the bias and the push detection run
     bool active = false;          ///< measuring and configuration `full`: the swing target is moved
     double fast_turn = 0.0;       ///< the stride's fast-turn share f ∈ [0, 1] (FootstepPlanner::fastTurn)
+    /// m/s, support-foot frame, at the present: the lateral CoM velocity from the accelerometer
+    /// (StateEstimator com_velocity_inertial) for the outward correction; not finite: measured_velocity.y()
+    double inertial_lateral_velocity = std::numeric_limits<double>::quiet_NaN();
   };
 
   struct Output {
     Eigen::Vector2d error = Eigen::Vector2d::Zero();       ///< e: capture-point error at the switch [m]
+    double lateral_error = 0.0;  ///< e_y from the inertial lateral velocity: what the outward correction uses [m]
     Eigen::Vector2d correction = Eigen::Vector2d::Zero();  ///< Δu applied to the planned target [m]
     double bias = 0.0;        ///< sagittal CoM offset removed as bias [m], along the support foot's x
     bool changed = false;     ///< Δu differs from the previous cycle's (the plan must be moved)

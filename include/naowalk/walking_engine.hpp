@@ -240,8 +240,10 @@ class WalkingEngine {
   /// How far the plan must reach at time t (the end of the ZMP preview).
   double planUntil(double t) const noexcept;
   /// The estimator's measured CoM (support ground frame), carried forward over the measurement lag on the
-  /// LIPM about the support foot: position and velocity of the present, per axis.
-  void measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& velocity) const noexcept;
+  /// LIPM about the support foot: position and velocity of the present, per axis; optionally also the lateral
+  /// velocity of the same prediction from the inertial velocity (state_estimator.hpp).
+  void measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& velocity,
+                      double* inertial_lateral_velocity = nullptr) const noexcept;
   /// E_t of the ideal cart-table gait walking on the spot (the fallback before online calibration).
   double modelTargetEnergy() const;
   /// The odometry of the cycle from the commanded torso pose and the measured yaw rate.

@@ -75,6 +75,8 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("estimator.flat_sensor", p.estimator.flat_sensor, "N", "every FSR of a foot at least this: flat contact");
   v("estimator.com_time_constant", p.estimator.com_time_constant, "s", "measured CoM low-pass");
   v("estimator.velocity_time_constant", p.estimator.velocity_time_constant, "s", "measured CoM velocity low-pass");
+  v("estimator.inertial_velocity_time", p.estimator.inertial_velocity_time, "s",
+    "inertial CoM velocity: pull toward the kinematic one (0: the kinematic one)");
   v("estimator.stuck_cycles", p.estimator.stuck_cycles, "cycles", "identical IMU frames that flag a stuck IMU");
   v("estimator.sole_angle_source", p.estimator.sole_angle_source, "-", "sole angle from 0 = torso roll (paper), 1 = support sole (kinematic)");
   v("avc.gain", p.avc.gain, "m/rad", "K_c of Eq. 7 while walking (paper: 0.5)");

@@ -26,10 +26,11 @@
 //
 // | condition | direction | phase | full survives | full with push_lift 0 falls | tested |
 // |-----------|-----------|-------|---------------|-----------------------------|--------|
-// | spot      | forward   | 0.05  | to 5.1        | from 4.9 (to 5.4)           | 5.0    |
+// | spot      | forward ‡ | 0.00  | 3.8–4.5 (falls 3.7) | 4.1–4.7 (survives 4.8) | 4.3    |
 // | spot      | backward  | 0.05  | to 2.2        | from 1.8 (to 2.4)           | 1.9    |
 // | walk_0.2  | forward   | 0.05  | to 3.2        | from 2.7 (3.0–3.3; 3.4 survives) | 2.9 |
-// (before the hip strategy: 4.15, 1.75, 2.35 N·s.)
+// (before the hip strategy: 4.15, 1.75, 2.35 N·s. ‡ with the inertial lateral error the cell used before, spot
+// forward at 0.05 s, survives 5.0 N·s without the lift too, and was replaced.)
 //
 // The hip strategy (sagittal_balance.hpp: during a sagittal push the support hip turns the torso upright) likewise,
 // full against full with sagittal.push_hip_gain 0:
@@ -48,8 +49,18 @@
 //
 // | condition | direction | phase | full survives | full with max_delay_travel 0 falls | tested |
 // |-----------|-----------|-------|---------------|------------------------------------|--------|
-// | walk_0.2  | support   | 0.10  | to 2.1        | from 1.8                           | 1.95   |
-// | walk_0.2  | support   | 0.15  | to 2.1 (2.3–2.5) | from 2.0 (survives 2.05)        | 2.1 †  |
+// | walk_0.2  | support   | 0.05  | to 1.9        | from 1.7                           | 1.8 ‡  |
+// | walk_0.2  | support   | 0.10  | to 2.3        | from 1.8                           | 1.95   |
+// (‡ the 0.15 s cell used before survives 2.1 N·s without the cap since the inertial lateral error.)
+//
+// The inertial lateral error (state_estimator.hpp com_velocity_inertial, step_location_controller.hpp: the outward
+// correction reads the accelerometer-fed lateral velocity) likewise, full against full with
+// estimator.inertial_velocity_time 0 (the kinematic velocity, as before):
+//
+// | condition | direction | phase | full survives | full with inertial_velocity_time 0 falls | tested |
+// |-----------|-----------|-------|---------------|------------------------------------------|--------|
+// | spot      | swing     | 0.05  | to 3.6        | from 3.1 (to 4.2)                        | 3.35   |
+// | walk_0.2  | swing     | 0.05  | to 3.9        | from 3.2 (to 4.4)                        | 3.55   |
 #include "check.hpp"
 
 #include "calibrated_loop.hpp"
@@ -68,9 +79,10 @@ bool survives(const char* condition, const char* configuration, LoopPush::Direct
   EnvelopeTask t{parseEnvelopeCondition(condition), configuration, d, phase};
   bool fell_unpushed = false;
   const bool s = survivesPush(calibratedLoop(), t, J, o, &fell_unpushed);
-  std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s, push lift %.3f m, delay travel %.3f m, push hip gain %.1f: %s\n",
+  std::printf("  %-8s %-5s %-8s phase %.2f s, %.2f N s, push lift %.3f m, delay travel %.3f m, push hip gain %.1f, "
+              "inertial velocity time %.2f s: %s\n",
               condition, configuration, directionName(d), phase, J, o.engine.location.push_lift,
-              o.engine.timing.max_delay_travel, o.engine.sagittal.push_hip_gain,
+              o.engine.timing.max_delay_travel, o.engine.sagittal.push_hip_gain, o.engine.estimator.inertial_velocity_time,
               fell_unpushed ? "fell before the push" : (s ? "survived" : "fell"));
   CHECK(!fell_unpushed);
   return s;
@@ -99,7 +111,7 @@ TEST_CASE(walking_forward_at_0_2) {
 TEST_CASE(the_push_lift_saves_sagittal_pushes_that_full_without_it_does_not) {
   EnvelopeOptions without;
   without.engine.location.push_lift = 0.0;
-  for (auto [condition, d, phase, J] : {std::tuple{"spot", LoopPush::Direction::Forward, 0.05, 5.0},
+  for (auto [condition, d, phase, J] : {std::tuple{"spot", LoopPush::Direction::Forward, 0.0, 4.3},
                                         std::tuple{"spot", LoopPush::Direction::Backward, 0.05, 1.9},
                                         std::tuple{"walk_0.2", LoopPush::Direction::Forward, 0.05, 2.9}}) {
     CHECK(!survives(condition, "full", d, phase, J, without));
@@ -110,7 +122,7 @@ TEST_CASE(the_push_lift_saves_sagittal_pushes_that_full_without_it_does_not) {
 TEST_CASE(the_walking_delay_cap_saves_support_side_pushes_that_full_without_it_does_not) {
   EnvelopeOptions without;
   without.engine.timing.max_delay_travel = 0.0;
-  for (auto [phase, J] : {std::tuple{0.10, 1.95}, std::tuple{0.15, 2.1}}) {
+  for (auto [phase, J] : {std::tuple{0.05, 1.8}, std::tuple{0.10, 1.95}}) {
     CHECK(!survives("walk_0.2", "full", LoopPush::Direction::Support, phase, J, without));
     CHECK(survives("walk_0.2", "full", LoopPush::Direction::Support, phase, J));
   }
@@ -122,6 +134,15 @@ TEST_CASE(the_hip_strategy_saves_sagittal_pushes_that_full_without_it_does_not) 
   for (auto [d, J] : {std::tuple{LoopPush::Direction::Forward, 4.6}, std::tuple{LoopPush::Direction::Backward, 2.05}}) {
     CHECK(!survives("spot", "full", d, 0.05, J, without));
     CHECK(survives("spot", "full", d, 0.05, J));
+  }
+}
+
+TEST_CASE(the_inertial_lateral_error_saves_swing_side_pushes_that_full_without_it_does_not) {
+  EnvelopeOptions without;
+  without.engine.estimator.inertial_velocity_time = 0.0;
+  for (auto [condition, J] : {std::tuple{"spot", 3.35}, std::tuple{"walk_0.2", 3.55}}) {
+    CHECK(!survives(condition, "full", LoopPush::Direction::Swing, 0.05, J, without));
+    CHECK(survives(condition, "full", LoopPush::Direction::Swing, 0.05, J));
   }
 }
 

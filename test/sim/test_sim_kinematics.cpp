@@ -169,4 +169,23 @@ TEST_CASE(model_centre_of_mass_equals_library_centre_of_mass) {
   }
 }
 
+// The estimator's lever arm of the inertial CoM velocity (state_estimator.hpp) uses the library's accelerometer
+// position; the simulated accelerometer must sit there.
+TEST_CASE(library_accelerometer_position_equals_the_model_site) {
+  Model model;
+  if (!model.m) {
+    CHECK(false);
+    return;
+  }
+  model.set(JointArray{});
+  const int torso = mj_name2id(model.m, mjOBJ_BODY, "torso");
+  const int site = mj_name2id(model.m, mjOBJ_SITE, "imu_accel");
+  CHECK_GE(torso, 0);
+  CHECK_GE(site, 0);
+  const Eigen::Vector3d theirs = (model.body(torso).inverse() * model.site(site)).translation();
+  const Eigen::Vector3d ours(nao::kAccelerometerPosition[0], nao::kAccelerometerPosition[1],
+                             nao::kAccelerometerPosition[2]);
+  CHECK_LT((theirs - ours).norm(), 1e-9);
+}
+
 NAOWALK_TEST_MAIN()

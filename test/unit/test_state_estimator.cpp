@@ -297,6 +297,103 @@ TEST_CASE(com_in_support_ground_frame_and_velocity) {
   CHECK_LT((est.state().com - expected_right).norm(), 3e-3);
 }
 
+// A lateral push on a robot standing flat: the accelerometer sees it at once, the differentiated kinematics (and their
+// low-pass) only later. Synthetic: the CoM, rigid with the torso, accelerates at 3 m/s² for 0.1 s (no rotation, so
+// the lever arm plays no part).
+TEST_CASE(inertial_velocity_sees_a_push_before_the_kinematics) {
+  Noise noise;
+  SensorFrame f;
+  flatFeet(f);
+  EstimatorInput in;
+  in.support_sole_torso = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.05, -0.33));
+  StateEstimator::Parameters off;
+  off.inertial_velocity_time = 0.0;
+  StateEstimator est, kin(off);
+  double y = 0.0, v = 0.0;
+  double at_30ms_inertial = 0.0, at_30ms_kinematic = 0.0, at_30ms_true = 0.0;
+  for (int k = 0; k < 400; ++k) {
+    const double a = k >= 100 && k < 110 ? 3.0 : 0.0;
+    f.time = k * kT;
+    synthImu(f, 0.0, 0.0, 0.0, 0.0, 0.0, Eigen::Vector3d::Zero(), noise, 0.0, 0.0);
+    f.accelerometer.y() += a;
+    v += a * kT;
+    y += v * kT;
+    in.com_torso = Eigen::Vector3d(0.0, y, -0.08);
+    const EstimatedState& s = est.update(f, in);
+    const EstimatedState& sk = kin.update(f, in);
+    CHECK(s.com_velocity_inertial.allFinite());
+    // Off: the inertial velocity is the kinematic one.
+    CHECK_NEAR(sk.com_velocity_inertial.y(), sk.com_velocity.y(), 1e-12);
+    if (k == 102) {
+      at_30ms_inertial = s.com_velocity_inertial.y();
+      at_30ms_kinematic = s.com_velocity.y();
+      at_30ms_true = v;
+    }
+  }
+  std::printf("  30 ms into the push: true %.3f, inertial %.3f, kinematic %.3f m/s\n", at_30ms_true, at_30ms_inertial,
+              at_30ms_kinematic);
+  // The pull toward the lagging kinematics (τ 0.1 s) takes a little of the fast part: 0.076 of 0.090 m/s, the
+  // kinematic velocity 0.017.
+  CHECK_GT(at_30ms_inertial, 0.8 * at_30ms_true);
+  CHECK_LT(at_30ms_inertial, 1.05 * at_30ms_true);
+  CHECK_LT(at_30ms_kinematic, 0.3 * at_30ms_true);
+  // At constant velocity (2.9 s after the push) both agree with the truth.
+  CHECK_NEAR(est.state().com_velocity_inertial.y(), 0.3, 0.005);
+  CHECK_NEAR(est.state().com_velocity.y(), 0.3, 0.005);
+}
+
+// The torso rocking about the CoM (which stays put): the accelerometer, 0.107 m above it, swings with the rotation.
+// The lever arm term takes that out; told the wrong lever (the accelerometer at the CoM), the estimate swings.
+TEST_CASE(inertial_velocity_removes_the_torsos_rotation) {
+  auto worst = [](const Eigen::Vector3d& accelerometer_torso) {
+    Noise noise;
+    SensorFrame f;
+    flatFeet(f);
+    EstimatorInput in;
+    const Eigen::Vector3d com(-0.008, 0.00606, 0.027 - 0.107);
+    in.com_torso = com;
+    in.support_sole_torso = Eigen::Isometry3d(Eigen::Translation3d(com));  // the kinematic CoM velocity is 0
+    in.accelerometer_torso = accelerometer_torso;
+    StateEstimator est;
+    double worst_v = 0.0;
+    const double w = 2.0 * M_PI * 2.0, amp = 0.1;  // 2 Hz, 0.1 rad
+    for (int k = 0; k < 500; ++k) {
+      const double t = k >= 100 ? (k - 100) * kT : 0.0;
+      f.time = k * kT;
+      synthImu(f, amp * std::sin(w * t), amp * w * std::cos(w * t) * (k >= 100), -amp * w * w * std::sin(w * t),
+               0.0, 0.107, Eigen::Vector3d::Zero(), noise, 0.0, 0.0);
+      const EstimatedState& s = est.update(f, in);
+      if (k >= 200) worst_v = std::max(worst_v, std::fabs(s.com_velocity_inertial.y()));
+    }
+    return worst_v;
+  };
+  const double right = worst(Eigen::Vector3d(-0.008, 0.00606, 0.027));
+  const double wrong = worst(Eigen::Vector3d(-0.008, 0.00606, 0.027 - 0.107));
+  std::printf("  rocking 0.1 rad at 2 Hz about the CoM: |v_inertial| up to %.3f m/s (lever arm), %.3f (none)\n", right,
+              wrong);
+  CHECK_LT(right, 0.02);
+  CHECK_GT(wrong, 0.05);
+}
+
+// A bad accelerometer is not integrated: the estimate stays finite and relaxes to the kinematic velocity.
+TEST_CASE(inertial_velocity_with_a_bad_accelerometer) {
+  Noise noise;
+  SensorFrame f;
+  flatFeet(f);
+  EstimatorInput in;
+  StateEstimator est;
+  for (int k = 0; k < 300; ++k) {
+    f.time = k * kT;
+    synthImu(f, 0.0, 0.0, 0.0, 0.0, 0.0, Eigen::Vector3d::Zero(), noise);
+    if (k >= 100 && k < 200) f.accelerometer.y() = k % 2 ? kNaN : 1e6;
+    in.com_torso = Eigen::Vector3d(0.0, 0.1 * k * kT, -0.08);
+    const EstimatedState& s = est.update(f, in);
+    CHECK(s.com_velocity_inertial.allFinite());
+    if (k == 199) CHECK_NEAR(s.com_velocity_inertial.y(), s.com_velocity.y(), 1e-3);
+  }
+  CHECK_NEAR(est.state().com_velocity_inertial.y(), 0.1, 0.01);
+}
+
 TEST_CASE(commanded_com_is_delayed_by_the_lag) {
   StateEstimator est;
   SensorFrame f;
@@ -441,6 +538,11 @@ TEST_CASE(parameter_validation) {
   p = {};
   p.cycle_time = kNaN;
   CHECK_THROWS_WITH(StateEstimator{p}, std::invalid_argument, "cycle_time");
+  for (double bad : {-0.1, 11.0, kNaN}) {
+    p = {};
+    p.inertial_velocity_time = bad;
+    CHECK_THROWS_WITH(StateEstimator{p}, std::invalid_argument, "inertial_velocity_time");
+  }
 }
 
 NAOWALK_TEST_MAIN()

@@ -238,6 +238,39 @@ TEST_CASE(a_lasting_sagittal_com_offset_is_removed_as_bias_and_a_push_is_not) {
   CHECK_NEAR(out.error.x(), -0.05 * grow, 1e-12);
 }
 
+TEST_CASE(the_outward_correction_reads_the_inertial_lateral_velocity_and_nothing_else_does) {
+  StepLocationController::Parameters p;
+  p.max_rate = 10.0;
+  const double grow = std::exp(StepLocationController(p).omega() * 0.1);
+  // The kinematic estimate still shows no lateral error; the inertial velocity shows the push (ξ gap 0.05 m outward).
+  StepLocationController c(p);
+  StepLocationController::Input in = pushed(c, 0.0, 0.0, 0.1, Side::Left);
+  in.inertial_lateral_velocity = 0.05 * c.omega();
+  StepLocationController::Output o = c.update(in);
+  CHECK_NEAR(o.lateral_error, 0.05 * grow, 1e-12);
+  CHECK_NEAR(o.correction.y(), 0.5 * (0.05 * grow - 0.02), 1e-12);
+  CHECK_EQ(o.error.y(), 0.0);  // e, the push test and the lift's verdict keep the kinematic velocity
+  CHECK(!o.push_detected);
+  CHECK_EQ(o.correction.x(), 0.0);
+  // The reverse: a kinematic lateral error that the inertial velocity does not confirm moves nothing sideways, but
+  // counts as a push.
+  StepLocationController k(p);
+  in = pushed(k, 0.0, 0.1, 0.1, Side::Left);
+  in.inertial_lateral_velocity = 0.0;
+  o = k.update(in);
+  CHECK_EQ(o.correction.y(), 0.0);
+  CHECK(o.push_detected);
+  // Not finite (not given, or a bad estimate): the kinematic velocity, as without it.
+  for (double bad : {kNaN, std::numeric_limits<double>::infinity()}) {
+    StepLocationController f(p);
+    in = pushed(f, 0.0, 0.05, 0.1, Side::Left);
+    in.inertial_lateral_velocity = bad;
+    o = f.update(in);
+    CHECK_NEAR(o.lateral_error, o.error.y(), 1e-15);
+    CHECK_NEAR(o.correction.y(), 0.5 * (0.05 * grow - 0.02), 1e-12);
+  }
+}
+
 TEST_CASE(a_push_is_an_error_beyond_push_error_latched_for_the_step) {
   StepLocationController c;
   const double grow = std::exp(c.omega() * 0.1);
