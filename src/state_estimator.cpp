@@ -354,7 +354,12 @@ void StateEstimator::updateInertialVelocity(const SensorFrame& s, const Estimato
   const Eigen::Vector2d lever = w.cross(tilt * (in.accelerometer_torso - in.com_torso)).head<2>();
   const Eigen::Rotation2Dd to_level(heading);
   const Eigen::Vector2d kinematic = to_level * st.com_velocity.head<2>() + lever;
-  if (!(params_.inertial_velocity_time > 0.0) || !have_inertial_) {
+  if (!(params_.inertial_velocity_time > 0.0)) {  // off: exactly the kinematic velocity
+    accel_point_velocity_ = kinematic;
+    st.com_velocity_inertial = st.com_velocity.head<2>();
+    return;
+  }
+  if (!have_inertial_) {
     accel_point_velocity_ = kinematic;
     have_inertial_ = true;
   } else {

@@ -45,6 +45,8 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
           "in [0, 0.2] s");
   require(std::isfinite(p.bias_time) && p.bias_time >= 0.0 && p.bias_time <= 60.0, "bias_time", "in [0, 60] s");
   require(std::isfinite(p.push_reach) && p.push_reach >= 0.0 && p.push_reach <= 0.2, "push_reach", "in [0, 0.2] m");
+  require(std::isfinite(p.inertial_trigger) && p.inertial_trigger >= 0.0 && p.inertial_trigger <= 1.0,
+          "inertial_trigger", "in [0, 1] m");
   require(std::isfinite(p.push_lift) && p.push_lift >= 0.0 && p.push_lift <= 0.05, "push_lift", "in [0, 0.05] m");
   require(std::isfinite(p.push_lift_ratio) && p.push_lift_ratio >= 0.0 && p.push_lift_ratio <= 100.0,
           "push_lift_ratio", "in [0, 100]");
@@ -81,6 +83,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
     correction_.setZero();
     push_ = false;
     sagittal_ = false;
+    inertial_ = false;
     out.changed = true;  // the previous step's correction is not this step's
   }
   const bool valid = finite(in.measured_com) && finite(in.measured_velocity) && finite(in.commanded_com) &&
@@ -103,10 +106,15 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   const Eigen::Vector2d xi_c = in.commanded_com + in.commanded_velocity / omega_;
   const double growth = std::exp(omega_ * std::clamp(in.time_to_switch, 0.0, 1.0));
   out.error = (xi_m - xi_c) * growth;
-  // The outward correction reads the inertial lateral velocity (header: "Inertial lateral error"); detection, the
-  // lift's verdict and the sagittal correction keep e.
-  const double vy = std::isfinite(in.inertial_lateral_velocity) ? in.inertial_lateral_velocity : in.measured_velocity.y();
-  out.lateral_error = (in.measured_com.y() + vy / omega_ - xi_c.y()) * growth;
+  // The outward correction reads the inertial lateral error once its outward part has passed inertial_trigger in this
+  // step (header: "Inertial lateral error"); detection, the lift's verdict and the sagittal correction keep e.
+  const double sign = in.swing_side == Side::Left ? 1.0 : -1.0;  // outward: +y for a left swing foot
+  out.lateral_error = out.error.y();
+  if (std::isfinite(in.inertial_lateral_velocity)) {
+    const double inertial = (in.measured_com.y() + in.inertial_lateral_velocity / omega_ - xi_c.y()) * growth;
+    inertial_ = inertial_ || sign * inertial > p_.inertial_trigger;
+    if (inertial_) out.lateral_error = inertial;
+  }
   const double f = std::isfinite(in.fast_turn) ? std::clamp(in.fast_turn, 0.0, 1.0) : 0.0;
   push_ = push_ || out.error.cwiseAbs().maxCoeff() > p_.push_error + f * (p_.fast_turn_push_error - p_.push_error);
   if (!in.active) {  // measuring only: the target stays where it is
@@ -115,8 +123,6 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
   }
 
   Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);
-  // Lateral: outward is +y for a left swing foot, −y for a right one.
-  const double sign = in.swing_side == Side::Left ? 1.0 : -1.0;
   want.y() = sign * p_.gain * std::max(0.0, beyond(sign * out.lateral_error, p_.deadzone_lateral));
   const Eigen::Vector2d limit(p_.max_sagittal, p_.max_outward);
   for (int i = 0; i < 2; ++i) {

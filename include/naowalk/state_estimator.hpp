@@ -40,7 +40,7 @@
 //   velocity runs 20–50 ms behind a push — the support sole stays flat while the push starts to move the robot, and
 //   the velocity filter adds its τ. Measured on the simulated Nao (walking on the spot, 2.4 N·s toward the swing side
 //   0.15 s after an exchange, seed 1): 50 ms into the push the ground-truth lateral CoM velocity was −0.31 m/s, the
-//   kinematic estimate −0.13, the inertial one −0.27–0.34. The accelerometer sees the push at once. A complementary
+//   kinematic estimate −0.13, the inertial one −0.27. The accelerometer sees the push at once. A complementary
 //   filter integrates the accelerometer (rotated by the estimated roll/pitch, gravity removed) and pulls the result
 //   toward the kinematic velocity with time constant `inertial_velocity_time`: the kinematics set the level, the
 //   accelerometer the fast part. It works on the accelerometer's own point, which sits ≈ 0.1 m above the CoM: the

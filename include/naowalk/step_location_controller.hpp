@@ -85,20 +85,21 @@
 //   reach walking forward pushes rose 3.05 → 3.41 N·s (1.51 × the fixed pose, within 10 % of the spot's 1.67). For
 //   every relocated step (not only pushed ones) it cost the 0.32 m/s forward walk (the speed sweep fell there: fast
 //   undisturbed steps are relocated too, toward the legs' reach). The planned steps and the speed box keep the box.
-// * Inertial lateral error (Input::inertial_lateral_velocity, Output::lateral_error): the outward correction reads
-//   the capture point from the accelerometer-fed lateral CoM velocity (state_estimator.hpp com_velocity_inertial)
-//   instead of the differentiated kinematics. Pushed toward its swing side the robot rolls onto the swing foot within
-//   30–80 ms; the kinematic velocity showed −0.13 m/s 50 ms into such a push where the ground truth was −0.31 (on the
-//   spot, 2.4 N·s at 0.15 s), so the error passed the deadzone only when the foot was already landing. With the
-//   inertial velocity the envelope toward the swing side rose on the spot 2.76 → 3.05 and walking at 0.2 m/s 2.78 →
-//   3.16 N·s, walking toward the support side 2.20 → 2.39 (means over seeds 1–4; the other directions within ±0.06).
-//   Only the outward correction: used for e as a whole (the push test, the lift's verdict, the sagittal axis too), the
-//   larger lateral error judged sagittal pushes lateral, and the spot lost forward 4.41 → 4.19 and backward 2.09 →
-//   1.93 N·s (seed 1); the timing rule fed with it walked forward 0.30 instead of 0.32 m/s. The price: the inertial
-//   error shows more of the compliant robot's own lateral lag than the kinematic one does, so undisturbed steps are
-//   moved too — on the spot outward by up to 9 mm in 14 % of the cycles (none before), at 0.3 m/s in 4 % (0.7 %
-//   before); the speeds held. A lateral deadzone of 0.04 or 0.05 m for it kept the undisturbed steps and lost the
-//   spot's gain (swing side 2.85 / 2.83 N·s); the early, small relocations are what catches the push.
+// * Inertial lateral error (Input::inertial_lateral_velocity, Output::lateral_error, inertial_trigger): once the outward
+//   capture-point error computed with the accelerometer-fed lateral CoM velocity (state_estimator.hpp
+//   com_velocity_inertial) passes inertial_trigger (0.08 m) in a step, the outward correction reads it instead of e_y
+//   for the rest of that step. Pushed toward its swing side the robot rolls onto the swing foot within 30–80 ms; the
+//   kinematic velocity showed −0.13 m/s 50 ms into such a push where the ground truth was −0.31 (on the spot, 2.4 N·s
+//   at 0.15 s), so e_y passed the deadzone only when the foot was already landing. Envelope, means over noise seeds
+//   1–4: walking at 0.2 m/s toward the swing side 2.78 → 3.02, toward the support side 2.20 → 2.36 N·s; the spot and
+//   the sagittal directions within ±0.05. Why the trigger: read from the first millimetre, it lifted the spot's swing
+//   side too (2.76 → 3.05) but moved undisturbed steps — on the spot outward by up to 9 mm in 14 % of the cycles, at
+//   0.3 m/s in 4 % (0.7 % with e_y): the inertial error shows more of the compliant robot's own lateral lag — and the
+//   600 s random walks of `full` fell in 4 of seeds 1–16 (none with e_y). Trigger 0.05 m: 2 of 16 fell (spot swing
+//   side 2.91); 0.06 m: none of seeds 1–16, 2 of 17–32; 0.08 m: none of seeds 1–48. Undisturbed walking on the spot
+//   reaches 0.04 m. Only the outward correction: used for e as a whole (the push test, the lift's verdict, the sagittal
+//   axis too), the larger lateral error judged sagittal pushes lateral, and the spot lost forward 4.41 → 4.19 and
+//   backward 2.09 → 1.93 N·s (seed 1); the timing rule fed with it walked forward 0.30 instead of 0.32 m/s.
 // * Frozen after the exchange of the pendulum origin (Δt_switch ≤ −after_switch, default 0): the ZMP reference is
 //   already on the swing foot there; moving it then shifts the reference under a foot that carries the robot.
 // * Gain 0.5 and at most 0.04 m sagittally: the measured CoM includes the torso's rotation, which the compliant
@@ -142,6 +143,7 @@
 // | push_lift         | m    | 0.01    | extra apex of the swing foot at a full sagittal relocation (max_sagittal), [0, 0.05]; 0: off |
 // | push_reach        | m    | 0.10    | a step relocated after a detected push reaches this far ahead of the support foot (engine; the planning box's 0.08 m otherwise), [0, 0.2] |
 // | push_lift_ratio   | –    | 2.0     | the lift counts if |e_x| ≥ push_lift_ratio · |e_y| when the sagittal relocation starts, [0, 100] |
+// | inertial_trigger  | m    | 0.08    | the outward correction reads the inertial lateral error once its outward part passes this (for the step), [0, 1] |
 #pragma once
 
 #include "naowalk/types.hpp"
@@ -182,6 +184,7 @@ class StepLocationController {
     double push_lift = 0.01;
     double push_lift_ratio = 2.0;
     double push_reach = 0.10;
+    double inertial_trigger = 0.08;
   };
 
   struct Input {
@@ -203,7 +206,7 @@ class StepLocationController {
 
   struct Output {
     Eigen::Vector2d error = Eigen::Vector2d::Zero();       ///< e: capture-point error at the switch [m]
-    double lateral_error = 0.0;  ///< e_y from the inertial lateral velocity: what the outward correction uses [m]
+    double lateral_error = 0.0;  ///< e_y the outward correction uses: the inertial one once triggered, else e_y [m]
     Eigen::Vector2d correction = Eigen::Vector2d::Zero();  ///< Δu applied to the planned target [m]
     double bias = 0.0;        ///< sagittal CoM offset removed as bias [m], along the support foot's x
     bool changed = false;     ///< Δu differs from the previous cycle's (the plan must be moved)
@@ -241,6 +244,7 @@ class StepLocationController {
   double step_begin_ = -1.0;
   bool push_ = false;
   bool sagittal_ = false;  ///< push lift: the error was sagittal when the sagittal relocation started (kept for the step)
+  bool inertial_ = false;  ///< the outward inertial lateral error passed inertial_trigger in this step (kept for the step)
 };
 
 }  // namespace naowalk

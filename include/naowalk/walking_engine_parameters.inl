@@ -120,6 +120,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("location.bias_time", p.location.bias_time, "s", "time constant of the CoM offset removed as bias (0: off)");
   v("location.push_lift", p.location.push_lift, "m", "extra swing apex at a full sagittal relocation (0: off)");
   v("location.push_reach", p.location.push_reach, "m", "a pushed step's reach ahead of the support foot (beyond the planning box)");
+  v("location.inertial_trigger", p.location.inertial_trigger, "m", "outward inertial lateral error from which the outward correction reads it (for the step)");
   v("location.push_lift_ratio", p.location.push_lift_ratio, "-", "the lift counts if the sagittal error is this many times the lateral when the relocation starts");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",
     "left-leg weight of the shared HipYawPitch when no support side is given");

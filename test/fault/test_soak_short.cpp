@@ -65,8 +65,8 @@ TEST_CASE(the_soak_scenario_is_reproducible_and_below_the_envelope) {
                  c = soakScenario(600.0, 6, box());
   CHECK_EQ(a.pushes.size(), b.pushes.size());
   CHECK(a.pushes.size() != c.pushes.size() || a.pushes.front().impulse != c.pushes.front().impulse);
-  // 30–80 % of full's weakest envelope cell per direction (the committed envelope.json; today support 1.72,
-  // swing 2.06, forward 3.28, backward 1.62 N·s).
+  // 30–80 % of full's weakest envelope cell per direction (the committed envelope.json; today support 1.81,
+  // swing 2.12, forward 3.28, backward 1.62 N·s).
   std::map<PushSpec::Direction, double> limit = weakestFullCells();
   CHECK_EQ(limit.size(), 4u);
   std::map<PushSpec::Direction, int> count;

@@ -59,8 +59,10 @@
 //
 // | condition | direction | phase | full survives | full with inertial_velocity_time 0 falls | tested |
 // |-----------|-----------|-------|---------------|------------------------------------------|--------|
-// | spot      | swing     | 0.05  | to 3.6        | from 3.1 (to 4.2)                        | 3.35   |
-// | walk_0.2  | swing     | 0.05  | to 3.9        | from 3.2 (to 4.4)                        | 3.55   |
+// | walk_0.2  | swing     | 0.00  | to 4.1        | from 3.9 (to 4.6)                        | 4.0    |
+// | walk_0.2  | swing     | 0.05  | to 3.8        | from 3.2 (to 4.4)                        | 3.5    |
+// (On the spot it gains less than the scan's step since location.inertial_trigger is 0.08 m: swing side at 0.05 s
+// full survives to 3.1, without to 3.0.)
 #include "check.hpp"
 
 #include "calibrated_loop.hpp"
@@ -93,6 +95,13 @@ void openFallsFullSurvives(const char* condition, LoopPush::Direction d, double 
   CHECK(survives(condition, "full", d, phase, J));
 }
 
+/// `full` survives the push, and `full` with one of its parts switched off (`without`) falls.
+void onlyFullWithItSurvives(const EnvelopeOptions& without, const char* condition, LoopPush::Direction d, double phase,
+                            double J) {
+  CHECK(!survives(condition, "full", d, phase, J, without));
+  CHECK(survives(condition, "full", d, phase, J));
+}
+
 }  // namespace
 
 TEST_CASE(on_the_spot) {
@@ -113,37 +122,29 @@ TEST_CASE(the_push_lift_saves_sagittal_pushes_that_full_without_it_does_not) {
   without.engine.location.push_lift = 0.0;
   for (auto [condition, d, phase, J] : {std::tuple{"spot", LoopPush::Direction::Forward, 0.0, 4.3},
                                         std::tuple{"spot", LoopPush::Direction::Backward, 0.05, 1.9},
-                                        std::tuple{"walk_0.2", LoopPush::Direction::Forward, 0.05, 2.9}}) {
-    CHECK(!survives(condition, "full", d, phase, J, without));
-    CHECK(survives(condition, "full", d, phase, J));
-  }
+                                        std::tuple{"walk_0.2", LoopPush::Direction::Forward, 0.05, 2.9}})
+    onlyFullWithItSurvives(without, condition, d, phase, J);
 }
 
 TEST_CASE(the_walking_delay_cap_saves_support_side_pushes_that_full_without_it_does_not) {
   EnvelopeOptions without;
   without.engine.timing.max_delay_travel = 0.0;
-  for (auto [phase, J] : {std::tuple{0.05, 1.8}, std::tuple{0.10, 1.95}}) {
-    CHECK(!survives("walk_0.2", "full", LoopPush::Direction::Support, phase, J, without));
-    CHECK(survives("walk_0.2", "full", LoopPush::Direction::Support, phase, J));
-  }
+  for (auto [phase, J] : {std::tuple{0.05, 1.8}, std::tuple{0.10, 1.95}})
+    onlyFullWithItSurvives(without, "walk_0.2", LoopPush::Direction::Support, phase, J);
 }
 
 TEST_CASE(the_hip_strategy_saves_sagittal_pushes_that_full_without_it_does_not) {
   EnvelopeOptions without;
   without.engine.sagittal.push_hip_gain = 0.0;
-  for (auto [d, J] : {std::tuple{LoopPush::Direction::Forward, 4.6}, std::tuple{LoopPush::Direction::Backward, 2.05}}) {
-    CHECK(!survives("spot", "full", d, 0.05, J, without));
-    CHECK(survives("spot", "full", d, 0.05, J));
-  }
+  for (auto [d, J] : {std::tuple{LoopPush::Direction::Forward, 4.6}, std::tuple{LoopPush::Direction::Backward, 2.05}})
+    onlyFullWithItSurvives(without, "spot", d, 0.05, J);
 }
 
 TEST_CASE(the_inertial_lateral_error_saves_swing_side_pushes_that_full_without_it_does_not) {
   EnvelopeOptions without;
   without.engine.estimator.inertial_velocity_time = 0.0;
-  for (auto [condition, J] : {std::tuple{"spot", 3.35}, std::tuple{"walk_0.2", 3.55}}) {
-    CHECK(!survives(condition, "full", LoopPush::Direction::Swing, 0.05, J, without));
-    CHECK(survives(condition, "full", LoopPush::Direction::Swing, 0.05, J));
-  }
+  for (auto [phase, J] : {std::tuple{0.0, 4.0}, std::tuple{0.05, 3.5}})
+    onlyFullWithItSurvives(without, "walk_0.2", LoopPush::Direction::Swing, phase, J);
 }
 
 NAOWALK_TEST_MAIN()

@@ -323,7 +323,7 @@ TEST_CASE(inertial_velocity_sees_a_push_before_the_kinematics) {
     const EstimatedState& sk = kin.update(f, in);
     CHECK(s.com_velocity_inertial.allFinite());
     // Off: the inertial velocity is the kinematic one.
-    CHECK_NEAR(sk.com_velocity_inertial.y(), sk.com_velocity.y(), 1e-12);
+    CHECK_EQ(sk.com_velocity_inertial.y(), sk.com_velocity.y());
     if (k == 102) {
       at_30ms_inertial = s.com_velocity_inertial.y();
       at_30ms_kinematic = s.com_velocity.y();

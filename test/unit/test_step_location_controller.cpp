@@ -145,6 +145,10 @@ TEST_CASE(parameters_are_validated_by_name) {
                     std::invalid_argument, "push_lift_ratio");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_reach = 0.3; })), std::invalid_argument,
                     "push_reach");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.inertial_trigger = -0.01; })), std::invalid_argument,
+                    "inertial_trigger");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.inertial_trigger = kNaN; })), std::invalid_argument,
+                    "inertial_trigger");
 }
 
 TEST_CASE(a_sagittal_relocation_lifts_the_swing_foot_in_proportion_and_a_lateral_one_does_not) {
@@ -238,11 +242,12 @@ TEST_CASE(a_lasting_sagittal_com_offset_is_removed_as_bias_and_a_push_is_not) {
   CHECK_NEAR(out.error.x(), -0.05 * grow, 1e-12);
 }
 
-TEST_CASE(the_outward_correction_reads_the_inertial_lateral_velocity_and_nothing_else_does) {
+TEST_CASE(the_outward_correction_reads_the_inertial_lateral_error_once_it_passes_the_trigger) {
   StepLocationController::Parameters p;
   p.max_rate = 10.0;
-  const double grow = std::exp(StepLocationController(p).omega() * 0.1);
-  // The kinematic estimate still shows no lateral error; the inertial velocity shows the push (ξ gap 0.05 m outward).
+  const double grow = std::exp(StepLocationController(p).omega() * 0.1);  // e = ξ gap · grow, 0.1 s before the switch
+  // The kinematic estimate shows no lateral error yet; the inertial one shows the push: a ξ gap of 0.05 m outward,
+  // e = 0.093 m > inertial_trigger 0.08 m.
   StepLocationController c(p);
   StepLocationController::Input in = pushed(c, 0.0, 0.0, 0.1, Side::Left);
   in.inertial_lateral_velocity = 0.05 * c.omega();
@@ -252,14 +257,32 @@ TEST_CASE(the_outward_correction_reads_the_inertial_lateral_velocity_and_nothing
   CHECK_EQ(o.error.y(), 0.0);  // e, the push test and the lift's verdict keep the kinematic velocity
   CHECK(!o.push_detected);
   CHECK_EQ(o.correction.x(), 0.0);
-  // The reverse: a kinematic lateral error that the inertial velocity does not confirm moves nothing sideways, but
-  // counts as a push.
+  // Latched for the step: the inertial error keeps counting once below the trigger (0.03 m gap: e = 0.056 m) ...
+  in.inertial_lateral_velocity = 0.03 * c.omega();
+  o = c.update(in);
+  CHECK_NEAR(o.lateral_error, 0.03 * grow, 1e-12);
+  CHECK_NEAR(o.correction.y(), 0.5 * (0.03 * grow - 0.02), 1e-12);
+  // ... until the next step, which starts from the kinematic error again.
+  in.step_begin = 1.25;
+  o = c.update(in);
+  CHECK_EQ(o.lateral_error, 0.0);
+  CHECK_EQ(o.correction.y(), 0.0);
+  // Below the trigger (undisturbed walking reaches 0.04 m on the spot), and inward however large, the kinematic e_y
+  // counts: a kinematic outward error moves the foot as it did without the inertial velocity.
   StepLocationController k(p);
   in = pushed(k, 0.0, 0.1, 0.1, Side::Left);
-  in.inertial_lateral_velocity = 0.0;
+  in.inertial_lateral_velocity = -0.2 * k.omega();
   o = k.update(in);
-  CHECK_EQ(o.correction.y(), 0.0);
+  CHECK_NEAR(o.lateral_error, 0.1 * grow, 1e-12);
+  CHECK_GT(o.correction.y(), 0.0);
   CHECK(o.push_detected);
+  // A right swing foot: outward is −y.
+  StepLocationController r(p);
+  in = pushed(r, 0.0, 0.0, 0.1, Side::Right);
+  in.inertial_lateral_velocity = -0.05 * r.omega();
+  o = r.update(in);
+  CHECK_NEAR(o.lateral_error, -0.05 * grow, 1e-12);
+  CHECK_LT(o.correction.y(), 0.0);
   // Not finite (not given, or a bad estimate): the kinematic velocity, as without it.
   for (double bad : {kNaN, std::numeric_limits<double>::infinity()}) {
     StepLocationController f(p);
