@@ -376,6 +376,9 @@ void WalkingEngine::measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& v
   const double lag = params_.lag_cycles * params_.cycle_time + params_.estimator.com_time_constant;
   for (int i = 0; i < 2; ++i) lipmPredict(e.com[i], e.com_velocity[i], timing_.k(), lag, position[i], velocity[i]);
   if (inertial_lateral_velocity) {
+    // Only the velocity of this prediction is used: the controller pairs it with the kinematic prediction's position,
+    // so of the velocity's weight in that capture point e^{ωL} the kinematic velocity keeps sinh(ωL) (23 % at L = 50 ms).
+    // The consistent form, (y + v_inertial/ω)·e^{ωL}, is not measured yet.
     double y = 0.0;
     lipmPredict(e.com.y(), e.com_velocity_inertial.y(), timing_.k(), lag, y, *inertial_lateral_velocity);
   }
