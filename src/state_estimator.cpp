@@ -348,17 +348,16 @@ void StateEstimator::updateInertialVelocity(const SensorFrame& s, const Estimato
   // Complementary filter on the accelerometer's point (header): ∫a for the fast part, the kinematic velocity moved to
   // that point by ω × (p_accel − c) for the level.
   EstimatedState& st = state_;
+  if (!(params_.inertial_velocity_time > 0.0)) {  // off: exactly the kinematic velocity
+    st.com_velocity_inertial = st.com_velocity.head<2>();
+    return;
+  }
   const bool gyro_ok = !st.gyro_invalid && !st.imu_stuck;
   const bool accel_ok = !st.accel_invalid && !st.imu_stuck && st.initialised;
   const Eigen::Vector3d w = gyro_ok ? Eigen::Vector3d(tilt * st.angular_velocity) : Eigen::Vector3d::Zero();
   const Eigen::Vector2d lever = w.cross(tilt * (in.accelerometer_torso - in.com_torso)).head<2>();
   const Eigen::Rotation2Dd to_level(heading);
   const Eigen::Vector2d kinematic = to_level * st.com_velocity.head<2>() + lever;
-  if (!(params_.inertial_velocity_time > 0.0)) {  // off: exactly the kinematic velocity
-    accel_point_velocity_ = kinematic;
-    st.com_velocity_inertial = st.com_velocity.head<2>();
-    return;
-  }
   if (!have_inertial_) {
     accel_point_velocity_ = kinematic;
     have_inertial_ = true;

@@ -75,6 +75,9 @@ inline constexpr double kTibiaLength = 0.1029;      ///< KneePitch → AnklePitc
 inline constexpr double kFootHeight = 0.04519;
 /// The IMU's accelerometer in the torso frame (the simulated model's `imu_accel` site is the same point).
 inline constexpr double kAccelerometerPosition[3] = {-0.008, 0.00606, 0.027};
+inline Eigen::Vector3d accelerometerPosition() noexcept {
+  return {kAccelerometerPosition[0], kAccelerometerPosition[1], kAccelerometerPosition[2]};
+}
 /// 1/√2: the HipYawPitch axis is inclined exactly 45° (the URDF prints it rounded as 0.707106).
 inline constexpr double kInvSqrt2 = 0.70710678118654752440;
 

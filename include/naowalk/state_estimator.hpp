@@ -109,8 +109,7 @@ struct EstimatorInput {
   /// measured joint angles.
   Eigen::Isometry3d support_sole_torso = Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.05, -0.33));
   /// Position of the accelerometer in the torso frame [m]: the lever arm of the inertial CoM velocity.
-  Eigen::Vector3d accelerometer_torso = Eigen::Vector3d(nao::kAccelerometerPosition[0], nao::kAccelerometerPosition[1],
-                                                        nao::kAccelerometerPosition[2]);
+  Eigen::Vector3d accelerometer_torso = nao::accelerometerPosition();
   /// Torso roll [rad] (right-hand about x, relative to the ground assuming flat soles) commanded this
   /// cycle; the estimator delays it by lag_cycles.
   double commanded_torso_roll = 0.0;

@@ -183,9 +183,7 @@ TEST_CASE(library_accelerometer_position_equals_the_model_site) {
   CHECK_GE(torso, 0);
   CHECK_GE(site, 0);
   const Eigen::Vector3d theirs = (model.body(torso).inverse() * model.site(site)).translation();
-  const Eigen::Vector3d ours(nao::kAccelerometerPosition[0], nao::kAccelerometerPosition[1],
-                             nao::kAccelerometerPosition[2]);
-  CHECK_LT((theirs - ours).norm(), 1e-9);
+  CHECK_LT((theirs - nao::accelerometerPosition()).norm(), 1e-9);
 }
 
 NAOWALK_TEST_MAIN()

@@ -350,7 +350,7 @@ TEST_CASE(inertial_velocity_removes_the_torsos_rotation) {
     SensorFrame f;
     flatFeet(f);
     EstimatorInput in;
-    const Eigen::Vector3d com(-0.008, 0.00606, 0.027 - 0.107);
+    const Eigen::Vector3d com = nao::accelerometerPosition() - Eigen::Vector3d(0.0, 0.0, 0.107);
     in.com_torso = com;
     in.support_sole_torso = Eigen::Isometry3d(Eigen::Translation3d(com));  // the kinematic CoM velocity is 0
     in.accelerometer_torso = accelerometer_torso;
@@ -367,8 +367,8 @@ TEST_CASE(inertial_velocity_removes_the_torsos_rotation) {
     }
     return worst_v;
   };
-  const double right = worst(Eigen::Vector3d(-0.008, 0.00606, 0.027));
-  const double wrong = worst(Eigen::Vector3d(-0.008, 0.00606, 0.027 - 0.107));
+  const double right = worst(nao::accelerometerPosition());
+  const double wrong = worst(nao::accelerometerPosition() - Eigen::Vector3d(0.0, 0.0, 0.107));
   std::printf("  rocking 0.1 rad at 2 Hz about the CoM: |v_inertial| up to %.3f m/s (lever arm), %.3f (none)\n", right,
               wrong);
   CHECK_LT(right, 0.02);
