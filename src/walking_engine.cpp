@@ -378,7 +378,7 @@ void WalkingEngine::measuredComNow(Eigen::Vector2d& position, Eigen::Vector2d& v
   if (inertial_lateral_velocity) {
     // Only the velocity of this prediction is used: the controller pairs it with the kinematic prediction's position,
     // so of the velocity's weight in that capture point e^{ωL} the kinematic velocity keeps sinh(ωL) (23 % at L = 50 ms).
-    // The consistent form, (y + v_inertial/ω)·e^{ωL}, is not measured yet.
+    // The consistent form, (y + v_inertial/ω)·e^{ωL}, measured the same envelope within 0.03 N·s (experiments.md).
     double y = 0.0;
     lipmPredict(e.com.y(), e.com_velocity_inertial.y(), timing_.k(), lag, y, *inertial_lateral_velocity);
   }
