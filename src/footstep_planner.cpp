@@ -369,10 +369,11 @@ double FootstepPlanner::stepBackward(double step_turn) const noexcept {
 }
 
 Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) const noexcept {
-  return limitStep(swing, rel, p_.max_step_forward, clipped);
+  return limitStep(swing, rel, p_.max_step_forward, 0.0, clipped);
 }
 
-Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, double forward, bool* clipped) const noexcept {
+Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, double forward, double backward,
+                                 bool* clipped) const noexcept {
   const double sg = sign(swing);
   bool changed = false;
   double x = rel.x, y = sg * rel.y, th = sg * rel.theta;
@@ -388,7 +389,7 @@ Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, double forward, b
     return r;
   };
   th = clampTo(th, -p_.max_step_turn, p_.max_step_turn);
-  x = clampTo(x, -stepBackward(th), forward);
+  x = clampTo(x, -std::max(stepBackward(th), backward), forward);
   y = clampTo(y, p_.min_separation, p_.max_separation);
   if (requiredSeparation(x, th) > p_.max_separation) {
     // Even the widest step crosses: reduce the turn. th = 0 is always feasible (validated
@@ -412,7 +413,7 @@ Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, double forward, b
 }
 
 Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, double forward,
-                                           bool* clipped) noexcept {
+                                           double backward, bool* clipped) noexcept {
   if (clipped) *clipped = false;
   if (!std::isfinite(t_now) || !correction.allFinite() || plan_.empty()) return Pose2{};
   const std::size_t i = plan_.indexAt(t_now);
@@ -423,7 +424,7 @@ Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& 
   rel.x += correction.x();
   rel.y += correction.y();
   const double front = std::isfinite(forward) ? std::max(forward, p_.max_step_forward) : p_.max_step_forward;
-  rel = limitStep(s.swingSide(), rel, front, clipped);
+  rel = limitStep(s.swingSide(), rel, front, std::isfinite(backward) ? backward : 0.0, clipped);
   s.swing_target = support.compose(rel);
   // Every later step starts from the moved foot: drop them, the next update() plans them again from it.
   plan_.truncate(i + 1);

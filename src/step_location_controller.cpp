@@ -31,6 +31,8 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
           "deadzone_lateral", "in [0, 0.2] m");
   require(std::isfinite(p.max_sagittal) && p.max_sagittal >= 0.0 && p.max_sagittal <= 0.2, "max_sagittal",
           "in [0, 0.2] m");
+  require(std::isfinite(p.max_backward) && p.max_backward >= 0.0 && p.max_backward <= 0.2, "max_backward",
+          "in [0, 0.2] m");
   require(std::isfinite(p.max_outward) && p.max_outward >= 0.0 && p.max_outward <= 0.2, "max_outward",
           "in [0, 0.2] m");
   require(std::isfinite(p.max_rate) && p.max_rate > 0.0 && p.max_rate <= 10.0, "max_rate", "in (0, 10] m/s");
@@ -45,6 +47,8 @@ StepLocationController::StepLocationController(const Parameters& p) : p_(p) {
           "in [0, 0.2] s");
   require(std::isfinite(p.bias_time) && p.bias_time >= 0.0 && p.bias_time <= 60.0, "bias_time", "in [0, 60] s");
   require(std::isfinite(p.push_reach) && p.push_reach >= 0.0 && p.push_reach <= 0.2, "push_reach", "in [0, 0.2] m");
+  require(std::isfinite(p.push_reach_backward) && p.push_reach_backward >= 0.0 && p.push_reach_backward <= 0.2,
+          "push_reach_backward", "in [0, 0.2] m");
   require(std::isfinite(p.inertial_trigger) && p.inertial_trigger >= 0.0 && p.inertial_trigger <= 1.0,
           "inertial_trigger", "in [0, 1] m");
   require(std::isfinite(p.push_lift) && p.push_lift >= 0.0 && p.push_lift <= 0.05, "push_lift", "in [0, 0.05] m");
@@ -124,7 +128,7 @@ StepLocationController::Output StepLocationController::update(const Input& in) n
 
   Eigen::Vector2d want(p_.gain * beyond(out.error.x(), p_.deadzone_sagittal), 0.0);
   want.y() = sign * p_.gain * std::max(0.0, beyond(sign * out.lateral_error, p_.deadzone_lateral));
-  const Eigen::Vector2d limit(p_.max_sagittal, p_.max_outward);
+  const Eigen::Vector2d limit(want.x() < 0.0 ? p_.max_backward : p_.max_sagittal, p_.max_outward);
   for (int i = 0; i < 2; ++i) {
     if (std::fabs(want[i]) > limit[i]) {
       want[i] = std::copysign(limit[i], want[i]);

@@ -405,16 +405,19 @@ void WalkingEngine::locateStep(const Step& current, double t) noexcept {
   telemetry_.location = location_.update(in);
   if (single && telemetry_.location.changed) {
     const Pose2 before = support.relative(current.swing_target);
-    // A pushed step may reach push_reach ahead of the support foot, beyond the planning box
-    // (step_location_controller.hpp).
-    const double reach =
-        telemetry_.location.push_detected ? params_.location.push_reach : params_.planner.max_step_forward;
-    const Pose2 after = planner_.relocateCurrentStep(t, telemetry_.location.correction, reach, nullptr);
+    // A pushed step may reach push_reach ahead of and push_reach_backward behind the support foot, beyond the
+    // planning box (step_location_controller.hpp).
+    const bool pushed = telemetry_.location.push_detected;
+    const double reach = pushed ? params_.location.push_reach : params_.planner.max_step_forward;
+    const double reach_back = pushed ? params_.location.push_reach_backward : 0.0;
+    const Pose2 after = planner_.relocateCurrentStep(t, telemetry_.location.correction, reach, reach_back, nullptr);
     planner_.update(t, planUntil(t));
-    // The commanded CoM moves with the foot along the support foot's x by com_shift of the relocation (worn
-    // joints: worn_com_shift, step_location_controller.hpp).
+    // The commanded CoM moves with the foot along the support foot's x by com_shift of the relocation, of its
+    // first max_sagittal from the planned target only (worn joints: worn_com_shift; step_location_controller.hpp).
     const double shift = telemetry_.play.worn ? params_.location.worn_com_shift : params_.location.com_shift;
-    const Eigen::Vector2d d = Eigen::Rotation2Dd(support.theta) * Eigen::Vector2d(shift * (after.x - before.x), 0.0);
+    const double planned = support.relative(current.planned_target).x, m = params_.location.max_sagittal;
+    const double moved = std::clamp(after.x - planned, -m, m) - std::clamp(before.x - planned, -m, m);
+    const Eigen::Vector2d d = Eigen::Rotation2Dd(support.theta) * Eigen::Vector2d(shift * moved, 0.0);
     state_x_.x() += d.x();
     state_y_.x() += d.y();
   }

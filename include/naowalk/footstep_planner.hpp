@@ -310,18 +310,22 @@ class FootstepPlanner {
   /// dropped and re-planned from the moved foot at the next update(). Returns the target relative to the
   /// support foot. Double support, an open-ended step or non-finite input → no-op (returns the zero pose).
   Pose2 relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, bool* clipped = nullptr) noexcept {
-    return relocateCurrentStep(t_now, correction, p_.max_step_forward, clipped);
+    return relocateCurrentStep(t_now, correction, p_.max_step_forward, 0.0, clipped);
   }
-  /// The same with the box's front at `forward` (≥ max_step_forward, else max_step_forward): a pushed robot's step
-  /// may reach further than the planning box (StepLocationController push_reach).
-  Pose2 relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, double forward, bool* clipped) noexcept;
+  /// The same with the box's front at `forward` (≥ max_step_forward, else max_step_forward) and its back at
+  /// `backward` (≥ the box's back at the step's turn, else the box's): a pushed robot's step may reach further than
+  /// the planning box (StepLocationController push_reach, push_reach_backward).
+  Pose2 relocateCurrentStep(double t_now, const Eigen::Vector2d& correction, double forward, double backward,
+                            bool* clipped) noexcept;
 
   /// Clip a swing-foot pose `relative` to the support foot (support-foot frame) for a swing foot on
   /// `swing_side` to the step box and the no-crossing rule (widen first, then reduce the turn). Sets
   /// *clipped (if given) when the pose had to change. Non-finite input → nominal parallel pose.
   Pose2 limitStep(Side swing_side, const Pose2& relative, bool* clipped = nullptr) const noexcept;
-  /// The same with the box's front at `forward` instead of max_step_forward.
-  Pose2 limitStep(Side swing_side, const Pose2& relative, double forward, bool* clipped) const noexcept;
+  /// The same with the box's front at `forward` instead of max_step_forward, and its back at least `backward`
+  /// behind the support foot (0: the box's back).
+  Pose2 limitStep(Side swing_side, const Pose2& relative, double forward, double backward,
+                  bool* clipped) const noexcept;
 
   const StepPlan& plan() const noexcept { return plan_; }
   /// The fast-turn share f ∈ [0, 1] of the stride `s` belongs to ("Turning": 0 up to 1.5 rad/s, 1 at 2 rad/s),

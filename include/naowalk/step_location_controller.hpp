@@ -105,7 +105,20 @@
 // * Gain 0.5 and at most 0.04 m sagittally: the measured CoM includes the torso's rotation, which the compliant
 //   joints give back; with gain 1 forward pushes on the spot fell that 0.5 survived, and with 0.08 m a lateral
 //   push while walking at 0.2 m/s (the torso pitches too) stepped 8 cm forward and fell (swing side walking:
-//   0.74 of the fixed pose with 0.08 m, 0.83 with 0.04).
+//   0.74 of the fixed pose with 0.08 m, 0.83 with 0.04). Forward, that is; backward see the next point.
+// * Backward reach (max_backward, push_reach_backward; the engine's CoM shift): backward the sole reaches 0.05 m
+//   behind the ankle against 0.10 m ahead, and a robot pushed backward on the spot ran over its heels with
+//   steps of 0.04 m (tools/experiments/experiments.md, issue 14). Backward corrections may therefore reach
+//   max_backward (0.09 m), and a step relocated after a detected push may land push_reach_backward (0.10 m)
+//   behind the support foot instead of the planning box's max_step_backward (0.05 m). The engine's CoM shift
+//   (com_shift) follows only the first max_sagittal of a relocation from the planned target: with the whole
+//   0.09 m shifted the commanded CoM jumped 4.5 cm back under a robot still moving forward, and walking at
+//   0.2 m/s the robot pitched back and fell (walking backward pushes 1.82 → 1.70 N·s). Measured (`push-sweep
+//   --balance full`, mean N·s over the five phases, noise seeds 1–4): backward on the spot 2.09 → 2.51 (1.26 →
+//   1.51 × the fixed pose), walking at 0.2 m/s 1.82 → 2.04, walking forward 3.87 → 4.04, the others within 0.05.
+//   Tried: max_backward 0.06 m (spot 2.30, seed 1, the whole relocation shifted), 0.08 m (spot 2.52, walking 1.86),
+//   0.10 m (spot 2.43, walking 2.19, seeds 1–2); a quarter of the CoM shift for the part beyond max_sagittal
+//   (walking 1.77 and 1.90, seeds 1–2). The random walks of `full` (600 s, seeds 1–48) do not fall.
 // * Bias removal (bias_time): the measured CoM's offset from the commanded one has a slowly varying part that
 //   is no push — after minutes of turning and changing requests the compliant robot's measured CoM trailed its
 //   command by 2–4 cm along the walk for seconds on end. Carried to the switch by e^{ωΔt} that read as a
@@ -130,7 +143,8 @@
 // | gain              | –    | 0.5     | share of the predicted capture-point error moved into the footstep, [0, 2] |
 // | deadzone_sagittal | m    | 0.02    | |e_x| below this moves nothing; above, the excess counts, [0, 0.2]    |
 // | deadzone_lateral  | m    | 0.02    | the same for the outward e_y, [0, 0.2]                               |
-// | max_sagittal      | m    | 0.04    | largest |Δu_x|, [0, 0.2] (the step box limits the target further)    |
+// | max_sagittal      | m    | 0.04    | largest forward Δu_x, [0, 0.2] (the step box limits the target further); also the part of a relocation the CoM shift follows and the relocation of a full push lift |
+// | max_backward      | m    | 0.09    | largest backward |Δu_x|, [0, 0.2] (see "Backward reach")              |
 // | max_outward       | m    | 0.10    | largest outward Δu_y, [0, 0.2]                                       |
 // | max_rate          | m/s  | 1.0     | largest change of Δu per second (per axis), (0, 10]                   |
 // | com_shift         | –    | 0.5     | share of a sagittal relocation also applied to the commanded CoM (engine), [0, 1] |
@@ -142,6 +156,7 @@
 // | bias_time         | s    | 5.0     | time constant of the sagittal measured − commanded CoM offset removed as bias, [0, 60]; 0: off |
 // | push_lift         | m    | 0.01    | extra apex of the swing foot at a full sagittal relocation (max_sagittal), [0, 0.05]; 0: off |
 // | push_reach        | m    | 0.10    | a step relocated after a detected push reaches this far ahead of the support foot (engine; the planning box's 0.08 m otherwise), [0, 0.2] |
+// | push_reach_backward | m  | 0.10    | the same behind the support foot (engine; the box's 0.05 m otherwise), [0, 0.2] |
 // | push_lift_ratio   | –    | 2.0     | the lift counts if |e_x| ≥ push_lift_ratio · |e_y| when the sagittal relocation starts, [0, 100] |
 // | inertial_trigger  | m    | 0.08    | the outward correction reads the inertial lateral error once its outward part passes this (for the step), [0, 1] |
 #pragma once
@@ -172,6 +187,7 @@ class StepLocationController {
     double deadzone_sagittal = 0.02;
     double deadzone_lateral = 0.02;
     double max_sagittal = 0.04;
+    double max_backward = 0.09;
     double max_outward = 0.10;
     double max_rate = 1.0;
     double window = 0.16;
@@ -184,6 +200,7 @@ class StepLocationController {
     double push_lift = 0.01;
     double push_lift_ratio = 2.0;
     double push_reach = 0.10;
+    double push_reach_backward = 0.10;
     double inertial_trigger = 0.08;
   };
 

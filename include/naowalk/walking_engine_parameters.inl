@@ -108,7 +108,8 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("location.gain", p.location.gain, "-", "share of the capture-point error at the switch moved into the step");
   v("location.deadzone_sagittal", p.location.deadzone_sagittal, "m", "sagittal error below this moves nothing");
   v("location.deadzone_lateral", p.location.deadzone_lateral, "m", "outward error below this moves nothing");
-  v("location.max_sagittal", p.location.max_sagittal, "m", "largest sagittal step correction");
+  v("location.max_sagittal", p.location.max_sagittal, "m", "largest forward step correction (and the CoM shift's reach)");
+  v("location.max_backward", p.location.max_backward, "m", "largest backward step correction");
   v("location.max_outward", p.location.max_outward, "m", "largest outward step correction");
   v("location.max_rate", p.location.max_rate, "m/s", "largest change of the correction per second");
   v("location.window", p.location.window, "s", "act only this long before the switch of the pendulum origin");
@@ -120,6 +121,7 @@ void visitParameters(WalkingEngine::Parameters& p, Visitor&& v) {
   v("location.bias_time", p.location.bias_time, "s", "time constant of the CoM offset removed as bias (0: off)");
   v("location.push_lift", p.location.push_lift, "m", "extra swing apex at a full sagittal relocation (0: off)");
   v("location.push_reach", p.location.push_reach, "m", "a pushed step's reach ahead of the support foot (beyond the planning box)");
+  v("location.push_reach_backward", p.location.push_reach_backward, "m", "a pushed step's reach behind the support foot (beyond the planning box)");
   v("location.inertial_trigger", p.location.inertial_trigger, "m", "outward inertial lateral error from which the outward correction reads it (for the step)");
   v("location.push_lift_ratio", p.location.push_lift_ratio, "-", "the lift counts if the sagittal error is this many times the lateral when the relocation starts");
   v("kinematics.hip_yaw_pitch_blend", p.kinematics.hip_yaw_pitch_blend, "0..1",

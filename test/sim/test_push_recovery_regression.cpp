@@ -16,7 +16,9 @@
 // | walk_0.2  | support   | 0.00  | 0.8 … 0.9 (survives 1.4 and 1.7 once) | 1.7      | 1.1    |
 // | walk_0.2  | swing     | 0.00  | falls 3.4–4.2 (survives 2.9, 3.0, 3.3) | 3.8 (falls 2.6) | 3.6 |
 // | walk_0.2  | forward * | 0.10  | 2.2 … 2.3 (to 3.5)         | 3.3                 | 2.8    |
-// | walk_0.2  | backward †| 0.20  | 1.5 … 1.6 (to 2.1)         | 1.8                 | 1.7    |
+// | walk_0.2  | backward §| 0.05  | 1.8 … 1.9 … 2.0 (to 2.7)   | 2.3 (falls 2.4)     | 2.2    |
+//
+// (§ since the backward reach, below: the cell used before, 0.20 s at 1.7 N·s, fell with it.)
 //
 // Toward the support side on the spot no cell has open loop falling where full survives (the envelope's
 // "full below open" cells, issue 14).
@@ -28,9 +30,19 @@
 // |-----------|-----------|-------|---------------|-----------------------------|--------|
 // | spot      | forward ‡ | 0.00  | 3.8–4.5 (falls 3.7) | 4.1–4.7 (survives 4.8) | 4.3    |
 // | spot      | backward  | 0.05  | to 2.2        | from 1.8 (to 2.4)           | 1.9    |
-// | walk_0.2  | forward   | 0.05  | to 3.2        | from 2.7 (3.0–3.3; 3.4 survives) | 2.9 |
+// | walk_0.2  | forward § | 0.00  | 2.6–3.0 (falls 3.1) | 2.8–3.1 (survives 2.7) | 2.9    |
 // (before the hip strategy: 4.15, 1.75, 2.35 N·s. ‡ with the inertial lateral error the cell used before, spot
-// forward at 0.05 s, survives 5.0 N·s without the lift too, and was replaced.)
+// forward at 0.05 s, survives 5.0 N·s without the lift too, and was replaced. § since the backward reach the cell
+// used before, walking forward at 0.05 s, 2.9 N·s, survives without the lift too.)
+//
+// The backward reach (step_location_controller.hpp: max_backward 0.09 m and push_reach_backward 0.10 m, the CoM
+// shift over the first max_sagittal only) likewise, full against full with max_backward 0.04 and
+// push_reach_backward 0 (the forward limit and the box, as before):
+//
+// | condition | direction | phase | full survives | full without the backward reach falls | tested |
+// |-----------|-----------|-------|---------------|----------------------------------------|--------|
+// | spot      | backward  | 0.00  | 2.2–2.8 (falls 2.9) | from 2.2 (to 3.1)                | 2.5    |
+// | walk_0.2  | backward  | 0.05  | 1.8–2.3       | from 2.2 (to 2.5)                      | 2.2    |
 //
 // The hip strategy (sagittal_balance.hpp: during a sagittal push the support hip turns the torso upright) likewise,
 // full against full with sagittal.push_hip_gain 0:
@@ -114,7 +126,7 @@ TEST_CASE(walking_forward_at_0_2) {
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Support, 0.0, 1.1);
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Swing, 0.0, 3.6);
   openFallsFullSurvives("walk_0.2", LoopPush::Direction::Forward, 0.10, 2.8);
-  openFallsFullSurvives("walk_0.2", LoopPush::Direction::Backward, 0.20, 1.7);
+  openFallsFullSurvives("walk_0.2", LoopPush::Direction::Backward, 0.05, 2.2);
 }
 
 TEST_CASE(the_push_lift_saves_sagittal_pushes_that_full_without_it_does_not) {
@@ -122,8 +134,16 @@ TEST_CASE(the_push_lift_saves_sagittal_pushes_that_full_without_it_does_not) {
   without.engine.location.push_lift = 0.0;
   for (auto [condition, d, phase, J] : {std::tuple{"spot", LoopPush::Direction::Forward, 0.0, 4.3},
                                         std::tuple{"spot", LoopPush::Direction::Backward, 0.05, 1.9},
-                                        std::tuple{"walk_0.2", LoopPush::Direction::Forward, 0.05, 2.9}})
+                                        std::tuple{"walk_0.2", LoopPush::Direction::Forward, 0.0, 2.9}})
     onlyFullWithItSurvives(without, condition, d, phase, J);
+}
+
+TEST_CASE(the_backward_reach_saves_backward_pushes_that_full_without_it_does_not) {
+  EnvelopeOptions without;
+  without.engine.location.max_backward = without.engine.location.max_sagittal;
+  without.engine.location.push_reach_backward = 0.0;
+  for (auto [condition, phase, J] : {std::tuple{"spot", 0.0, 2.5}, std::tuple{"walk_0.2", 0.05, 2.2}})
+    onlyFullWithItSurvives(without, condition, LoopPush::Direction::Backward, phase, J);
 }
 
 TEST_CASE(the_walking_delay_cap_saves_support_side_pushes_that_full_without_it_does_not) {

@@ -145,6 +145,10 @@ TEST_CASE(parameters_are_validated_by_name) {
                     std::invalid_argument, "push_lift_ratio");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_reach = 0.3; })), std::invalid_argument,
                     "push_reach");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.push_reach_backward = -0.01; })),
+                    std::invalid_argument, "push_reach_backward");
+  CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.max_backward = kNaN; })), std::invalid_argument,
+                    "max_backward");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.inertial_trigger = -0.01; })), std::invalid_argument,
                     "inertial_trigger");
   CHECK_THROWS_WITH(StepLocationController(with([](auto& p) { p.inertial_trigger = kNaN; })), std::invalid_argument,
@@ -164,11 +168,17 @@ TEST_CASE(a_sagittal_relocation_lifts_the_swing_foot_in_proportion_and_a_lateral
   StepLocationController::Input next = pushed(c, 0.0, 0.0, 0.1);
   next.step_begin = 1.25;
   CHECK_EQ(c.update(next).lift, 0.0);
-  // Backward the same.
+  // Backward the same, up to max_backward (0.09 m); the lift saturates at max_sagittal.
   StepLocationController back;
   for (int k = 0; k < 10; ++k) o = back.update(pushed(back, -0.2, 0.0, 0.1));
-  CHECK_NEAR(o.correction.x(), -0.04, 1e-12);
+  CHECK_NEAR(o.correction.x(), -0.09, 1e-12);
   CHECK_NEAR(o.lift, 0.01, 1e-12);
+  StepLocationController::Parameters sp;
+  sp.max_backward = 0.03;
+  StepLocationController short_back(sp);
+  for (int k = 0; k < 10; ++k) o = short_back.update(pushed(short_back, -0.2, 0.0, 0.1));
+  CHECK_NEAR(o.correction.x(), -0.03, 1e-12);
+  CHECK_NEAR(o.lift, 0.0075, 1e-12);
   // Mostly lateral (|e_x| < 2 |e_y|): the foot moves forward, but does not rise.
   StepLocationController side;
   for (int k = 0; k < 10; ++k) o = side.update(pushed(side, 0.2, 0.15, 0.1));
@@ -420,10 +430,18 @@ TEST_CASE(planner_relocates_the_current_step_within_the_box_and_replans_after_it
   rel = fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, out * 0.5), &clipped);
   CHECK(clipped);
   CHECK_NEAR(rel.x, fp.parameters().max_step_forward, 1e-12);
-  // A pushed step may reach further (the engine passes location.push_reach); never less than the box, NaN → the box.
-  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), 0.10, &clipped).x, 0.10, 1e-12);
-  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), 0.02, &clipped).x, 0.08, 1e-12);
-  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), kNaN, &clipped).x, 0.08, 1e-12);
+  // A pushed step may reach further (the engine passes location.push_reach and push_reach_backward); never less
+  // than the box, NaN → the box.
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), 0.10, 0.0, &clipped).x, 0.10, 1e-12);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), 0.02, 0.0, &clipped).x, 0.08, 1e-12);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, 0.0), kNaN, 0.0, &clipped).x, 0.08, 1e-12);
+  const double box_back = fp.parameters().max_step_backward;
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(-0.5, 0.0), &clipped).x, -box_back, 1e-12);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(-0.5, 0.0), 0.0, 0.10, &clipped).x, -0.10, 1e-12);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(-0.07, 0.0), 0.0, 0.10, &clipped).x, -0.07, 1e-12);
+  CHECK(!clipped);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(-0.5, 0.0), 0.0, 0.02, &clipped).x, -box_back, 1e-12);
+  CHECK_NEAR(fp.relocateCurrentStep(t, Eigen::Vector2d(-0.5, 0.0), 0.0, kNaN, &clipped).x, -box_back, 1e-12);
   rel = fp.relocateCurrentStep(t, Eigen::Vector2d(0.5, out * 0.5), &clipped);
   CHECK_NEAR(std::fabs(rel.y), fp.parameters().max_separation, 1e-12);
   CHECK_EQ(fp.plan()[c].planned_target.x, before.planned_target.x);
