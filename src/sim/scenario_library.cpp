@@ -153,14 +153,14 @@ Scenario soakScenario(double seconds, std::uint64_t seed, const SpeedBox& box) {
     t += uniform(5.0, 20.0);
   }
   // Pushes in the four directions of the envelope, up to 80 % of full's weakest cell in that direction over both
-  // conditions and every phase (tools/experiments/results/envelope.md: support 1.81, swing 2.12, forward 3.28,
-  // backward 1.62 N·s), at random times, not closer than 6 s to each other (issue 14 item 7).
+  // conditions and every phase (tools/experiments/results/envelope.md: support 1.72, swing 2.12, forward 3.59,
+  // backward 1.47 N·s), at random times, not closer than 6 s to each other (issue 14 item 7).
   struct Limit {
     PushSpec::Direction direction;
     double impulse;
   };
-  constexpr Limit kLimits[] = {{PushSpec::Direction::Support, 1.81}, {PushSpec::Direction::Swing, 2.12},
-                               {PushSpec::Direction::Forward, 3.28}, {PushSpec::Direction::Backward, 1.62}};
+  constexpr Limit kLimits[] = {{PushSpec::Direction::Support, 1.72}, {PushSpec::Direction::Swing, 2.12},
+                               {PushSpec::Direction::Forward, 3.59}, {PushSpec::Direction::Backward, 1.47}};
   for (double t = uniform(6.0, 12.0); t < seconds - 2.0; t += uniform(6.0, 12.0)) {
     PushSpec p;
     p.time = t;
