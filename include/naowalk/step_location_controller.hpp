@@ -40,7 +40,7 @@
 //   (swing_foot_trajectory.hpp); a target that jumps makes the commanded foot jump by the same amount times
 //   the progress of the swing. max_rate bounds that to max_rate·T per cycle.
 // * com_shift: when the foot moves sagittally the commanded CoM (the MPC's state) moves along by half the
-//   relocation. Without it a robot pushed backward while walking at 0.2 m/s stepped back while its commanded
+//   relocation (of its first max_sagittal: "Backward reach" below). Without it a robot pushed backward while walking at 0.2 m/s stepped back while its commanded
 //   CoM walked on: 0.15 m ahead of the real one after 1 s, the torso pitched back and it fell (envelope walking
 //   at 0.2 m/s, swing side: 0.83 → 0.89 of the fixed pose; on the spot forward 1.41 → 1.47).
 //   On a robot with worn joints (joint_play_estimator.hpp) the engine uses worn_com_shift (0) instead: on the
