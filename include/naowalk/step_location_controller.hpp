@@ -118,7 +118,10 @@
 //   1.51 × the fixed pose), walking at 0.2 m/s 1.82 → 2.04, walking forward 3.87 → 4.04, the others within 0.05.
 //   Tried: max_backward 0.06 m (spot 2.30, seed 1, the whole relocation shifted), 0.08 m (spot 2.52, walking 1.86),
 //   0.10 m (spot 2.43, walking 2.19, seeds 1–2); a quarter of the CoM shift for the part beyond max_sagittal
-//   (walking 1.77 and 1.90, seeds 1–2). The random walks of `full` (600 s, seeds 1–48) do not fall.
+//   (walking 1.77 and 1.90, seeds 1–2). The random walks of `full` (600 s, seeds 1–48) do not fall. Cost: walking
+//   forward at the speed box's 0.32 m/s the speed sweep fell with noise seed 3 too (0.31 m/s walked; seed 4 did
+//   before), where a relocation of more than 0.04 m back was what fell; and walking backward at 80 % of its new
+//   limit (2.0 N·s) the walk takes longer than the run to regain its speed (experiments.md, recovery).
 // * Bias removal (bias_time): the measured CoM's offset from the commanded one has a slowly varying part that
 //   is no push — after minutes of turning and changing requests the compliant robot's measured CoM trailed its
 //   command by 2–4 cm along the walk for seconds on end. Carried to the switch by e^{ωΔt} that read as a
