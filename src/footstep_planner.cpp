@@ -369,7 +369,7 @@ double FootstepPlanner::stepBackward(double step_turn) const noexcept {
 }
 
 Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, bool* clipped) const noexcept {
-  return limitStep(swing, rel, p_.max_step_forward, 0.0, clipped);
+  return limitStep(swing, rel, 0.0, 0.0, clipped);
 }
 
 Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, double forward, double backward,
@@ -389,7 +389,10 @@ Pose2 FootstepPlanner::limitStep(Side swing, const Pose2& rel, double forward, d
     return r;
   };
   th = clampTo(th, -p_.max_step_turn, p_.max_step_turn);
-  x = clampTo(x, -std::max(stepBackward(th), backward), forward);
+  // A reach beyond the box extends it; a smaller or non-finite one leaves the box's front and back.
+  const double front = std::isfinite(forward) ? std::max(forward, p_.max_step_forward) : p_.max_step_forward;
+  const double back = std::isfinite(backward) ? std::max(stepBackward(th), backward) : stepBackward(th);
+  x = clampTo(x, -back, front);
   y = clampTo(y, p_.min_separation, p_.max_separation);
   if (requiredSeparation(x, th) > p_.max_separation) {
     // Even the widest step crosses: reduce the turn. th = 0 is always feasible (validated
@@ -423,8 +426,7 @@ Pose2 FootstepPlanner::relocateCurrentStep(double t_now, const Eigen::Vector2d& 
   Pose2 rel = support.relative(s.planned_target);
   rel.x += correction.x();
   rel.y += correction.y();
-  const double front = std::isfinite(forward) ? std::max(forward, p_.max_step_forward) : p_.max_step_forward;
-  rel = limitStep(s.swingSide(), rel, front, std::isfinite(backward) ? backward : 0.0, clipped);
+  rel = limitStep(s.swingSide(), rel, forward, backward, clipped);
   s.swing_target = support.compose(rel);
   // Every later step starts from the moved foot: drop them, the next update() plans them again from it.
   plan_.truncate(i + 1);

@@ -322,8 +322,8 @@ class FootstepPlanner {
   /// `swing_side` to the step box and the no-crossing rule (widen first, then reduce the turn). Sets
   /// *clipped (if given) when the pose had to change. Non-finite input → nominal parallel pose.
   Pose2 limitStep(Side swing_side, const Pose2& relative, bool* clipped = nullptr) const noexcept;
-  /// The same with the box's front at `forward` instead of max_step_forward, and its back at least `backward`
-  /// behind the support foot (0: the box's back).
+  /// The same with the box's front at least `forward` ahead of and its back at least `backward` behind the support
+  /// foot (smaller or non-finite: the box's front or back).
   Pose2 limitStep(Side swing_side, const Pose2& relative, double forward, double backward,
                   bool* clipped) const noexcept;
 
